@@ -34,3 +34,38 @@ def ground_square(half_size: float) -> Mesh:
     h = half_size
     positions = np.array([[-h, 0, -h], [-h, 0, h], [h, 0, h], [h, 0, -h]], dtype=float)
     return Mesh(positions, [[0, 1, 2], [0, 2, 3]], normals=np.tile([0.0, 1.0, 0.0], (4, 1)))
+
+
+def wall(half_size: float = 1.0, cells: int = 1) -> Mesh:
+    """The square |x|, |y| <= half_size of the plane z = 0 facing +z, cells x cells quads,
+    texture coordinates (s, t) from (0, 0) at (-h, -h) to (1, 1) at (h, h), normals +z:
+    object space is C8E1v_bumpWall's tangent space (u = +x, v = +y, n = +z)."""
+    st = np.linspace(0.0, 1.0, cells + 1)
+    s, t = np.meshgrid(st, st)
+    texcoords = np.stack([s.ravel(), t.ravel()], axis=1)
+    positions = np.zeros((len(texcoords), 3))
+    positions[:, :2] = (texcoords * 2.0 - 1.0) * half_size
+    corner = (np.arange(cells)[:, None] * (cells + 1) + np.arange(cells)[None, :]).ravel()
+    quads = corner[:, None] + [0, 1, cells + 2, cells + 1]                  # CCW from +z
+    triangles = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    return Mesh(positions, triangles, normals=np.tile([0.0, 0.0, 1.0], (len(positions), 1)),
+                texcoords=texcoords)
+
+
+def uv_sphere(radius: float = 1.0, rings: int = 48, segments: int = 96) -> Mesh:
+    """A sphere of ``rings`` x ``segments`` quads with exact normals and texture
+    coordinates s = longitude / 2 pi (from +z toward +x), t = latitude from the south
+    pole (-y, t = 0) to the north pole (t = 1); the seam column is doubled so s runs
+    0..1 without a jump."""
+    t = np.linspace(0.0, 1.0, rings + 1)
+    s = np.linspace(0.0, 1.0, segments + 1)
+    ss, tt = np.meshgrid(s, t)
+    polar, azimuth = np.pi * (1.0 - tt), 2.0 * np.pi * ss
+    normals = np.stack([np.sin(polar) * np.sin(azimuth), np.cos(polar),
+                        np.sin(polar) * np.cos(azimuth)], axis=-1).reshape(-1, 3)
+    row = segments + 1
+    corner = (np.arange(rings)[:, None] * row + np.arange(segments)[None, :]).ravel()
+    quads = corner[:, None] + [0, 1, row + 1, row]                  # CCW seen from outside
+    triangles = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    texcoords = np.stack([ss.ravel(), tt.ravel()], axis=1)
+    return Mesh(normals * radius, triangles, normals=normals, texcoords=texcoords)

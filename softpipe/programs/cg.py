@@ -127,6 +127,14 @@ def lerp(a, b, t: float):
 
 
 @njit(cache=True)
+def _rows_of_one(function, a):
+    out = np.empty((a.shape[0], 3))
+    for row in range(a.shape[0]):
+        out[row] = function((a[row, 0], a[row, 1], a[row, 2]))
+    return out
+
+
+@njit(cache=True)
 def _rows_of_two(function, a, b):
     out = np.empty((a.shape[0], 3))
     for row in range(a.shape[0]):
@@ -143,12 +151,15 @@ def _rows_of_three(function, a, b, scalar):
     return out
 
 
-def per_vertex(function, a: np.ndarray, b: np.ndarray, scalar=None) -> np.ndarray:
-    """A 3-vector function of two vectors (and a scalar) applied to N rows at once, for
-    vertex programs: ``per_vertex(refract, I, N, eta)`` with I, N (N, 3) gives T (N, 3),
-    ``per_vertex(reflect, I, N)`` R. The same compiled code a fragment program runs, so
-    per-vertex and per-fragment variants differ only in where they are evaluated."""
+def per_vertex(function, a: np.ndarray, b: np.ndarray | None = None, scalar=None) -> np.ndarray:
+    """A 3-vector function of one or two vectors (and a scalar) applied to N rows at once,
+    for vertex programs: ``per_vertex(normalize, N)``, ``per_vertex(reflect, I, N)``,
+    ``per_vertex(refract, I, N, eta)`` with I, N (N, 3) give (N, 3). The same compiled
+    code a fragment program runs, so per-vertex and per-fragment variants differ only in
+    where they are evaluated."""
     a = np.ascontiguousarray(a, dtype=np.float64)
+    if b is None:
+        return _rows_of_one(function, a)
     b = np.ascontiguousarray(b, dtype=np.float64)
     if scalar is None:
         return _rows_of_two(function, a, b)

@@ -1,0 +1,38 @@
+"""A textured surface, unlit: the program that draws a baked texture (and any decal).
+
+    oPosition = modelViewProj * position;  color = tex2D(decalMap, texCoord)
+
+The texture is sampled with its own filters and the exact derivatives of texCoord
+(mipmapping works); the texture's alpha is the fragment's alpha.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..textures.sampling import texture_2d
+from .program import Program, VertexOutput, fragment_program
+
+
+def textured_vertex(attributes: Mapping[str, np.ndarray],
+                    uniforms: Mapping[str, object]) -> VertexOutput:
+    """oPosition and oTexCoord (GL's current texture coordinate (0, 0) if the mesh has none)."""
+    position = attributes["position"]
+    texcoord = attributes.get("texcoord")
+    if texcoord is None:
+        texcoord = np.zeros((len(position), 2))
+    return VertexOutput(position @ uniforms["modelViewProj"].T,
+                        {"texCoord": np.ascontiguousarray(texcoord, dtype=np.float64)})
+
+
+@fragment_program(varyings={"texCoord": 2}, textures=("decalMap",), derivatives=("texCoord",))
+def decal(texCoord, texCoord_dx, texCoord_dy, decalMap):
+    """tex2D(decalMap, texCoord)."""
+    return texture_2d(decalMap, texCoord[0], texCoord[1], texCoord_dx[0], texCoord_dx[1],
+                      texCoord_dy[0], texCoord_dy[1])
+
+
+DECAL = Program(textured_vertex, decal)
+"""Draw a mesh with ``textures={"decalMap": texture}``."""
