@@ -32,7 +32,7 @@ from numba import njit, prange
 
 from .. import constants as gl
 from ..context import Context
-from ..validation import finite_vector, integer, positive_finite
+from ..validation import finite_vector, float_array, integer, positive_finite
 from .cube import CubeMap
 from .latlong import latlong_coords
 from .sampling import cube_direction
@@ -257,11 +257,15 @@ def _sphere_texture(image: np.ndarray) -> Texture2D:
     return Texture2D(image, wrap_s=gl.CLAMP_TO_EDGE, wrap_t=gl.CLAMP_TO_EDGE)
 
 
-def cube_to_sphere_map(cube: CubeMap, size: int) -> Texture2D:
+def cube_to_sphere_map(cube: CubeMap, size: int, basis=None) -> Texture2D:
     """Project a cube map's images onto the sphere: a ``size`` x ``size`` sphere map.
 
-    Each texel is ``cube.sample`` of :func:`sphere_map_directions`; texels outside the
-    unit disk hold the cube's colour along (0, 0, -1) (see there).
+    Each texel is ``cube.sample`` of :func:`sphere_map_directions`, taken out of the sphere
+    map's basis: ``basis`` is the (3, 3) matrix with rows (h, u, f) (LECTURE.md 1c: right,
+    up, and f from the sphere toward the viewer the map is made for; GL's view matrix's
+    upper 3x3), so a map direction d stands for the cube direction B^T d. The default,
+    the identity, is the map for a viewer on +z. Texels outside the unit disk hold the
+    cube's colour along B^T (0, 0, -1) (see there).
 
     Returns
     -------
@@ -271,8 +275,10 @@ def cube_to_sphere_map(cube: CubeMap, size: int) -> Texture2D:
     """
     if not isinstance(cube, CubeMap):
         raise TypeError(f"cube: expected a CubeMap, got {type(cube).__name__}")
-    directions = sphere_map_directions(size)
-    return _sphere_texture(cube.sample(directions.reshape(-1, 3)).reshape(size, size, 4))
+    directions = sphere_map_directions(size).reshape(-1, 3)
+    if basis is not None:
+        directions = directions @ float_array("basis", basis, (3, 3))
+    return _sphere_texture(cube.sample(directions).reshape(size, size, 4))
 
 
 def sphere_map_by_ray_tracing(environment_lookup: Callable[[np.ndarray], np.ndarray],
