@@ -1,0 +1,150 @@
+"""Writing the report: a Markdown table per technique, one CSV and one JSON of all rows,
+an error-against-time plot per technique (matplotlib, optional), reference images, and
+a plain-text progress bar on stderr."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+from typing import TextIO
+
+import numpy as np
+
+COLUMNS = ("technique", "variant", "median_ms", "min_ms", "max_ms", "spread", "compile_s",
+           "rmse", "psnr", "max_error", "share_off", "iou", "pareto", "note")
+
+
+class Progress:
+    """``[#####.........] 2.4/11 technique: variant`` on one stderr line (a new line per
+    update where stderr is not a terminal); progress counts techniques, a technique's
+    variants as fractions of one."""
+
+    def __init__(self, total: int, stream: TextIO | None = None, width: int = 30):
+        self.total, self.width = max(total, 1), width
+        self.stream = sys.stderr if stream is None else stream
+        self.tty = getattr(self.stream, "isatty", lambda: False)()
+
+    def show(self, done: float, label: str) -> None:
+        filled = int(self.width * min(done / self.total, 1.0))
+        line = f"[{'#' * filled}{'.' * (self.width - filled)}] {done:.1f}/{self.total} {label}"
+        self.stream.write("\r" + line[:120].ljust(120) if self.tty else line + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _number(value, digits: int) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float) and math.isinf(value):
+        return "inf"
+    return f"{value:.{digits}f}"
+
+
+def markdown_table(technique: dict) -> str:
+    """One technique's section: title, scene, reference (and its check), the table."""
+    rows = technique["rows"]
+    iou = any(row.get("iou") is not None for row in rows)
+    lines = [f"## {technique['title']} (`{technique['name']}`, lecture {technique['lecture']})",
+             "", f"Scene: {technique['scene']}.", "",
+             f"Reference ({technique['reference_kind']}): {technique['reference']}."]
+    check = technique.get("check")
+    if check:
+        text = (f"Reference check ({check['method']}): RMSE {check['rmse']:.4f}, max "
+                f"{check['max_error']:.3f} (stated bound: RMSE <= {check['bound_rmse']})")
+        if "float32_rmse" in check:
+            text += f"; the geometry in float32 instead: RMSE {check['float32_rmse']:.1e}"
+        lines += ["", text + "."]
+    for note in technique.get("notes", []):
+        lines += ["", note]
+    header = ["variant", "ms / frame", "min - max", "compile s", "RMSE", "PSNR dB",
+              "max err", "> 1/255"] + (["IoU"] if iou else []) + ["Pareto", "note"]
+    lines += ["", "| " + " | ".join(header) + " |",
+              "|" + "|".join(["---"] + ["---:"] * (len(header) - 3) + [":---:", "---"]) + "|"]
+    for row in rows:
+        cells = [row["variant"], _number(row["median_ms"], 2),
+                 f"{row['min_ms']:.2f} - {row['max_ms']:.2f}", _number(row["compile_s"], 2),
+                 _number(row["rmse"], 4), _number(row["psnr"], 1), _number(row["max_error"], 3),
+                 f"{100 * row['share_off']:.1f}%"]
+        if iou:
+            cells.append(_number(row.get("iou"), 3))
+        cells += ["yes" if row["pareto"] else "", row.get("note", "")]
+        lines.append("| " + " | ".join(cells) + " |")
+    if technique.get("plot"):
+        lines += ["", f"![{technique['name']}: error against time]({technique['plot']})"]
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(path: Path, techniques: list[dict]) -> None:
+    with open(path, "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        for technique in techniques:
+            for row in technique["rows"]:
+                writer.writerow({**row, "technique": technique["name"]})
+
+
+def _finite(value):
+    """JSON has no infinity: an infinite PSNR (identical images) is written as null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value
+
+
+def write_json(path: Path, report: dict) -> None:
+    path.write_text(json.dumps(_finite(report), indent=2) + "\n")
+
+
+def plot_available() -> bool:
+    """Whether matplotlib can be imported (the optional extra ``plot``)."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def write_plot(path: Path, technique: dict) -> None:
+    """RMSE (log) against median ms per frame, one labelled point per variant, the
+    Pareto front joined by a line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = technique["rows"]
+    times = np.array([row["median_ms"] for row in rows])
+    errors = np.maximum([row["rmse"] for row in rows], 1e-6)
+    front = np.array([row["pareto"] for row in rows])
+    figure, axes = plt.subplots(figsize=(7.0, 4.5), dpi=100)
+    axes.scatter(times[~front], errors[~front], color="tab:gray", label="dominated")
+    axes.scatter(times[front], errors[front], color="tab:red", label="Pareto front")
+    order = np.argsort(times[front])
+    axes.plot(times[front][order], errors[front][order], color="tab:red", linewidth=1)
+    for t, e, row in zip(times, errors, rows, strict=True):
+        axes.annotate(row["variant"], (t, e), textcoords="offset points", xytext=(4, 4),
+                      fontsize=7)
+    axes.set_yscale("log")
+    axes.set_xlabel("median ms per frame")
+    axes.set_ylabel("RMSE against the reference")
+    axes.set_title(technique["title"], fontsize=10)
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+
+
+def write_image(path: Path, image: np.ndarray) -> None:
+    """An (H, W, C) float image, top row first, as an RGB PNG."""
+    import imageio.v3 as iio
+    iio.imwrite(path, np.rint(np.clip(image[..., :3], 0.0, 1.0) * 255).astype(np.uint8))
