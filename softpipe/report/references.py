@@ -320,49 +320,51 @@ def cast(camera: Camera, samples: int, origin, targets: np.ndarray, triangles: n
             scale = (through_plane_y - origin[1]) / (triangles[..., 1] - origin[1])
         vertices = origin + (triangles - origin) * np.where(scale > 0, scale, np.nan)[..., None]
     window = camera.window_points(vertices) * samples - 0.5                 # sample index
-    lo = np.floor(np.nanmin(window, axis=1)).astype(np.float64) - 1
-    hi = np.ceil(np.nanmax(window, axis=1)) + 2
     unbounded = np.any(np.isnan(window), axis=(1, 2))
+    window[unbounded] = 0.0
+    lo = np.floor(window.min(axis=1)) - 1
+    hi = np.ceil(window.max(axis=1)) + 2
     lo[unbounded], hi[unbounded] = 0, (ws, hs)
     lo = np.clip(lo, 0, (ws, hs)).astype(np.int64)
     hi = np.clip(hi, 0, (ws, hs)).astype(np.int64)
-    extent = np.max(hi - lo, axis=1)
-    keep = extent > 0
+    # footprints in groups of one window shape (powers of two wide and high)
+    shape = 2 ** np.ceil(np.log2(np.maximum(hi - lo, 1))).astype(np.int64)
+    keep = np.all(hi > lo, axis=1)
     best_t = np.full(hs * ws, np.inf)
     best_index = np.full(hs * ws, -1, dtype=np.int64)
-    order = np.flatnonzero(keep)
-    side = 1
-    while len(order):
-        group = order[extent[order] <= side]
-        order = order[extent[order] > side]
-        per_call = max(1, 2**20 // (side * side))
+    windows = shape[keep]
+    for side_x, side_y in np.unique(windows, axis=0):
+        group = np.flatnonzero(keep & (shape[:, 0] == side_x) & (shape[:, 1] == side_y))
+        per_call = max(1, 2**20 // (side_x * side_y))
         for start in range(0, len(group), per_call):
-            _cast_group(group[start:start + per_call], side, lo, triangles, origin,
-                        directions, t_range, best_t, best_index, hs, ws)
-        side *= 2
+            _cast_group(group[start:start + per_call], (side_x, side_y), lo, triangles,
+                        origin, directions, t_range, best_t, best_index, hs, ws)
     best_index[~np.isfinite(best_t)] = -1
     return best_t.reshape(hs, ws), best_index.reshape(hs, ws)
 
 
-def _cast_group(group, side, lo, triangles, origin, directions, t_range, best_t,
+def _cast_group(group, window, lo, triangles, origin, directions, t_range, best_t,
                 best_index, hs, ws):
-    """Moller-Trumbore for ``group`` triangles against the side x side rays of their
-    footprints' corners ``lo``; keeps the nearest t per ray."""
-    offsets = np.arange(side)
-    xs = lo[group, 0][:, None] + offsets                               # (G, S)
-    ys = lo[group, 1][:, None] + offsets
-    inside = (xs[:, None, :] < ws) & (ys[:, :, None] < hs)             # (G, S, S)
+    """Moller-Trumbore for ``group`` triangles against the rays of their footprints'
+    ``window`` (width, height) from the corners ``lo``; keeps the nearest t per ray.
+
+    With the common origin o the per-pair work is three dot products with d: for
+    e1 = v1 - v0, e2 = v2 - v0, s = o - v0, q = s x e1: det = d . (e2 x e1),
+    u = d . (e2 x s) / det, v = d . q / det, t = (e2 . q) / det.
+    """
+    xs = lo[group, 0][:, None] + np.arange(window[0])                  # (G, X)
+    ys = lo[group, 1][:, None] + np.arange(window[1])                  # (G, Y)
+    inside = (xs[:, None, :] < ws) & (ys[:, :, None] < hs)             # (G, Y, X)
     xs, ys = np.minimum(xs, ws - 1), np.minimum(ys, hs - 1)
-    d = directions[ys[:, :, None], xs[:, None, :]]                      # (G, S, S, 3)
-    v0, v1, v2 = (triangles[group, k] for k in range(3))
-    e1, e2 = v1 - v0, v2 - v0
+    d = directions[ys[:, :, None], xs[:, None, :]]                      # (G, Y, X, 3)
+    v0 = triangles[group, 0]
+    e1, e2 = triangles[group, 1] - v0, triangles[group, 2] - v0
     s = origin - v0
-    q = np.cross(s, e1)                                                # (G, 3)
-    p = np.cross(d, e2[:, None, None, :])
+    q = np.cross(s, e1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / np.einsum("gijk,gk->gij", p, e1)
-        u = np.einsum("gijk,gk->gij", p, s) * inv
-        v = np.einsum("gijk,gk->gij", d, q) * inv
+        inv = 1.0 / np.einsum("gyxk,gk->gyx", d, np.cross(e2, e1))
+        u = np.einsum("gyxk,gk->gyx", d, np.cross(e2, s)) * inv
+        v = np.einsum("gyxk,gk->gyx", d, q) * inv
         t = np.einsum("gk,gk->g", e2, q)[:, None, None] * inv
     hit = (inside & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0)
            & (t > t_range[0]) & (t < t_range[1]))
