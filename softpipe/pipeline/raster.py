@@ -26,6 +26,10 @@ division, so the span is exactly the centres with E_k >= bias_k), then per centr
 
 Running the tests before the program is GL's "early" fragment test order; it gives the
 same result because softpipe's fragment programs cannot discard or write depth.
+
+Tracing (the pixel history, ``Context.trace_pixels``) is one more compile-time feature:
+its code (:data:`TRACE_BEFORE`, :data:`TRACE_AFTER`, ...) is inserted into the template
+only for a traced loop, so an untraced loop is the same source as without tracing.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ import hashlib
 import importlib.util
 import os
 import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -66,7 +71,7 @@ HALF = {half}
 @njit(parallel=True, cache={cache}, fastmath={{"contract"}})
 def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, bbox, plane,
               depth_offset, z, inv_w, vary, color, depth, stencil, ops, blend_color,
-              uniforms, textures):
+              uniforms, textures{trace_parameters}):
     n_tiles = tile_start.shape[0] - 1
     height, width = color.shape[0], color.shape[1]
     half_tiles = (n_tiles + 1) // 2
@@ -117,7 +122,7 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
                 for x in range(xs, xe + 1):
                     w0 = 1.0 - w1 - w2
                     zs = np.float32(min(max(z0 + w1 * (z1 - z0) + w2 * (z2 - z0), 0.0), 1.0))
-                    passed = True
+{trace_before}                    passed = True
                     s = np.uint8(0)
                     if STENCIL_TEST:
                         s = stencil[y, x]
@@ -134,15 +139,7 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
                     elif passed and STENCIL_TEST:
                         stencil[y, x] = stencil_apply(ops[6], s, ops[2], ops[7])
                     if passed and COLOR_WRITE:
-                        q0 = w0 * iw0
-                        q1 = w1 * iw1
-                        q2 = w2 * iw2
-                        qs = 1.0 / (q0 + q1 + q2)
-                        q0 *= qs
-                        q1 *= qs
-                        q2 *= qs
-{interpolate}                        src[0], src[1], src[2], src[3] = PROGRAM({program_args})
-                        if BLEND and not HDR:        # GL blends the clamped source
+{shade}                        if BLEND and not HDR:        # GL blends the clamped source
                             for c in range(4):
                                 src[c] = min(max(src[c], 0.0), 1.0)
                         if BLEND:
@@ -155,9 +152,77 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
                                     color[y, x, c] = src[c]
                                 else:
                                     color[y, x, c] = to_unorm8(src[c])
-                    w1 += b1x
+{trace_after}                    w1 += b1x
                     w2 += b2x
 '''
+
+SHADE = """\
+                        q0 = w0 * iw0
+                        q1 = w1 * iw1
+                        q2 = w2 * iw2
+                        qs = 1.0 / (q0 + q1 + q2)
+                        q0 *= qs
+                        q1 *= qs
+                        q2 *= qs
+{interpolate}                        src[0], src[1], src[2], src[3] = PROGRAM({program_args})
+"""
+"""Perspective-correct weights, the varyings and the fragment program's call."""
+
+TRACE_PARAMETERS = ", trace_slot, trace_count, trace_log"
+TRACE_BEFORE = """\
+                    slot = trace_slot[y, x]
+                    rec = 0
+                    if slot >= 0:
+                        rec = trace_count[slot]
+                        trace_count[slot] = rec + 1
+                        if rec < trace_log.shape[1]:
+                            trace_log[slot, rec, 0] = t
+                            trace_log[slot, rec, 1] = zs
+                            if DEPTH_TEST:
+                                trace_log[slot, rec, 2] = depth[y, x]
+                            for c in range(4):
+                                trace_log[slot, rec, 8 + c] = color[y, x, c]
+                        else:                         # never: the caller sized the log
+                            slot = -1
+"""
+TRACE_PROGRAM = """\
+                        if slot >= 0:
+                            for c in range(4):
+                                trace_log[slot, rec, 12 + c] = src[c]
+"""
+TRACE_AFTER = """\
+                    if slot >= 0:
+                        if not (passed and COLOR_WRITE):      # shaded for the history only
+{shade}                            for c in range(4):
+                                trace_log[slot, rec, 12 + c] = src[c]
+                        stencil_passed = True
+                        if STENCIL_TEST:
+                            stencil_passed = compare(ops[1], ops[2] & ops[3], s & ops[3])
+                            trace_log[slot, rec, 4] = s
+                            trace_log[slot, rec, 5] = stencil[y, x]
+                            trace_log[slot, rec, 6] = stencil_passed
+                        if DEPTH_TEST:
+                            trace_log[slot, rec, 3] = depth[y, x]
+                            if stencil_passed:
+                                trace_log[slot, rec, 7] = passed
+                        for c in range(4):
+                            trace_log[slot, rec, 16 + c] = color[y, x, c]
+"""
+"""The traced loop's additions: its parameters, code before the tests, after the
+program's call (appended to :data:`SHADE`) and after the write. All four are empty in
+an untraced loop, whose source is therefore exactly what it was before tracing existed.
+``trace_slot[y, x]`` is the row of ``trace_log`` of a traced pixel, -1 elsewhere; each
+fragment there appends one record (:data:`TRACE_LAYOUT`) at ``trace_count[slot]``.
+A pixel lies in one tile, so one thread writes its row. Fields a draw does not
+produce (depth without the depth test, ...) keep the NaN the caller filled in."""
+
+TRACE_LAYOUT = ("triangle", "depth", "depth_before", "depth_after", "stencil_before",
+                "stencil_after", "stencil_passed", "depth_passed",
+                *(f"color_before_{c}" for c in "rgba"), *(f"program_color_{c}" for c in "rgba"),
+                *(f"color_after_{c}" for c in "rgba"))
+"""Meaning of each float64 field of a record in ``trace_log``: ``triangle`` indexes the
+setup's triangles; the fragment program's colour is computed also for a fragment that
+failed a test or was colour-masked, so the history can show what it would have been."""
 
 OPS_LAYOUT = ("depth_func", "stencil_func", "stencil_ref", "stencil_value_mask",
               "stencil_fail", "stencil_depth_fail", "stencil_depth_pass", "stencil_write_mask",
@@ -184,11 +249,16 @@ def cache_dir() -> Path:
 
 
 def fragment_loop(program: FragmentProgram, *, depth_test: bool, depth_write: bool,
-                  stencil_test: bool, blend: bool, color_mask: tuple[bool, ...], hdr: bool):
-    """The compiled loop for ``program`` with these features on (memoized per process)."""
+                  stencil_test: bool, blend: bool, color_mask: tuple[bool, ...], hdr: bool,
+                  trace: bool = False):
+    """The compiled loop for ``program`` with these features on (memoized per process).
+
+    With ``trace`` it takes three more arguments, ``trace_slot, trace_count, trace_log``,
+    and records the fragments of the traced pixels (:data:`TRACE_AFTER`)."""
     flags = dict(depth_test=depth_test, depth_write=depth_write and depth_test,
                  stencil_test=stencil_test, blend=blend and any(color_mask),
-                 color_write=any(color_mask), all_channels=all(color_mask), hdr=hdr)
+                 color_write=any(color_mask), all_channels=all(color_mask), hdr=hdr,
+                 trace=trace)
     key = (program.module, program.name, program.source_hash, id(program),
            tuple(flags.items()))
     loop = _LOADED.get(key)
@@ -253,13 +323,17 @@ def _source(program: FragmentProgram, flags: dict, importable: bool) -> str:
     args += [f"texture_{i}" for i in range(len(program.textures))]
     unpack = "".join(f"    texture_{i} = textures[{i}]\n" for i in range(len(program.textures)))
     enabled = [name for name, on in flags.items() if on] or ["no tests"]
+    shade = SHADE.format(interpolate="".join(lines), program_args=", ".join(args))
+    trace = flags["trace"]
     return LOOP_TEMPLATE.format(
         description=f"{program.module}.{program.name} with {', '.join(enabled)}",
         program_import=(f"from {program.module} import {program.name} as _program\n"
                         f"PROGRAM = _program.kernel\n") if importable else "",
-        hoist="".join(hoist), interpolate="".join(lines), step=SUBPIXEL, half=SUBPIXEL // 2,
-        texture_unpack=unpack,
-        program_args=", ".join(args), cache=importable,
+        hoist="".join(hoist), shade=shade + (TRACE_PROGRAM if trace else ""),
+        step=SUBPIXEL, half=SUBPIXEL // 2, texture_unpack=unpack, cache=importable,
+        trace_parameters=TRACE_PARAMETERS if trace else "",
+        trace_before=TRACE_BEFORE if trace else "",
+        trace_after=TRACE_AFTER.format(shade=textwrap.indent(shade, " " * 4)) if trace else "",
         **{name: bool(on) for name, on in flags.items()})
 
 
