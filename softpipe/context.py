@@ -23,7 +23,7 @@ Matrix calls and the matrices they take:
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 
 import numpy as np
 
@@ -38,6 +38,7 @@ from .pipeline.vertex import run_vertex_stage
 from .programs.fixed_function import FIXED_FUNCTION
 from .programs.program import Program
 from .state import FragmentOps, Lighting, Rasterization
+from .teaching.pixel_history import PixelHistory, PixelTrace, clear_state, draw_state
 from .validation import (
     boolean,
     enum,
@@ -69,6 +70,10 @@ class Context:
     scissor box start as the whole framebuffer, as GL's do for a new context.
     """
 
+    BUFFER_WRITES = ("clear", "draw")
+    """The methods that change the framebuffer's contents; every other call only sets
+    state (what a step-through may rely on to skip copying unchanged buffers)."""
+
     def __init__(self, width: int, height: int, *, hdr: bool = False):
         width = integer("width", width, 1)
         height = integer("height", height, 1)
@@ -85,6 +90,8 @@ class Context:
         self._matrix_mode = gl.MODELVIEW
         self.stage_seconds: dict[str, float] = {}
         """Wall time of each stage of the last ``draw`` (for ``python -m softpipe.bench``)."""
+        self._trace: PixelTrace | None = None
+        self._tracing = False
 
     @property
     def width(self) -> int:
@@ -129,6 +136,9 @@ class Context:
             fb.clear_depth(self.clear_values["depth"], region)
         if mask & gl.STENCIL_BUFFER_BIT:
             fb.clear_stencil(self.clear_values["stencil"], ops.stencil_write_mask, region)
+        if self._tracing:
+            call = self._trace.next_call("clear", clear_state(mask, self.clear_values, ops))
+            self._trace.record_clear(call, fb, region)
 
     # -- capabilities ---------------------------------------------------------------
     def enable(self, cap: int) -> None:
@@ -400,19 +410,21 @@ class Context:
 
     def draw(self, mesh, program: Program | None = None,
              uniforms: Mapping[str, object] | None = None,
-             textures: Mapping[str, object] | None = None) -> None:
+             textures: Mapping[str, object] | None = None, *, label: str | None = None) -> None:
         """Draw the triangles of ``mesh`` (a trimesh.Trimesh, softpipe.Mesh or dict).
 
         With ``program=None`` this is the fixed-function pipeline (GL 1.x lighting or the
         current colour). ``uniforms`` go to the vertex program beside the built-in ones
         (:meth:`builtin_uniforms`); the fragment program gets those it declares, and the
-        ``textures`` it declares, by name.
+        ``textures`` it declares, by name. ``label`` names the draw in a pixel history.
         """
         times = {}
         start = time.perf_counter()
         program = FIXED_FUNCTION if program is None else program
         if not isinstance(program, Program):
             raise TypeError(f"program: expected a softpipe.Program, got {type(program).__name__}")
+        if label is not None and not isinstance(label, str):
+            raise TypeError(f"label: expected a str, got {type(label).__name__}")
         mesh = as_mesh(mesh)
         uniforms = self.draw_uniforms(uniforms)
         fragment_uniforms = _fragment_uniforms(program.fragment, uniforms)
@@ -422,8 +434,9 @@ class Context:
 
         start = time.perf_counter()
         viewport = self.raster.viewport
-        vertices, triangles = clip_triangles(vertices, mesh.triangles,
-                                             guard_band(viewport[2], viewport[3]))
+        clip_positions = vertices[:, :4]
+        vertices, triangles, source = clip_triangles(vertices, mesh.triangles,
+                                                     guard_band(viewport[2], viewport[3]))
         times["clip"] = time.perf_counter() - start
 
         start = time.perf_counter()
@@ -437,18 +450,31 @@ class Context:
         times["setup"] = time.perf_counter() - start
 
         start = time.perf_counter()
-        if len(setup):
+        if self._tracing:
+            name = "draw" if label is None else f"draw {label}"
+            call = self._trace.next_call(name, draw_state(self.ops, raster, program.fragment.name,
+                                                          len(mesh.triangles)))
+            if len(setup):
+                arrays = self._trace.loop_arrays(setup.bbox)
+                self._rasterize(setup, program, fragment_uniforms, fragment_textures, arrays)
+                self._trace.record_draw(call, *arrays[1:], source[setup.primitive],
+                                        clip_positions, mesh.triangles, viewport)
+        elif len(setup):
             self._rasterize(setup, program, fragment_uniforms, fragment_textures)
         times["raster"] = time.perf_counter() - start
         self.stage_seconds = times
 
-    def _rasterize(self, setup, program: Program, uniforms: tuple, textures: tuple) -> None:
+    def _rasterize(self, setup, program: Program, uniforms: tuple, textures: tuple,
+                   trace: tuple = ()) -> None:
+        """Run the fragment loop; ``trace``, the arrays of :meth:`PixelTrace.loop_arrays`,
+        selects its traced variant."""
         fb, ops = self.framebuffer, self.ops
         depth = fb.ensure_depth() if ops.depth_test else _NO_DEPTH
         stencil = fb.ensure_stencil() if ops.stencil_test else _NO_STENCIL
         loop = fragment_loop(program.fragment, depth_test=ops.depth_test,
                              depth_write=ops.depth_mask, stencil_test=ops.stencil_test,
-                             blend=ops.blend, color_mask=ops.color_mask, hdr=fb.hdr)
+                             blend=ops.blend, color_mask=ops.color_mask, hdr=fb.hdr,
+                             trace=bool(trace))
         tiles_x = -(-fb.width // TILE_SIZE)
         tiles_y = -(-fb.height // TILE_SIZE)
         tile_start, tile_tris = bin_triangles(setup.bbox, TILE_SIZE, tiles_x, tiles_y)
@@ -460,7 +486,8 @@ class Context:
         loop(tiles_x, TILE_SIZE, tile_start, tile_tris, setup.corners, setup.edges, setup.bias,
              setup.bbox, setup.plane, setup.depth_offset, setup.depth, setup.inv_w,
              setup.varyings, fb.color, depth, stencil,
-             op_values, np.array(ops.blend_color, dtype=np.float64), uniforms, textures)
+             op_values, np.array(ops.blend_color, dtype=np.float64), uniforms, textures,
+             *trace)
 
     def draw_uniforms(self, uniforms: Mapping[str, object] | None = None) -> dict[str, object]:
         """What a draw's vertex program receives: :meth:`builtin_uniforms` updated by
@@ -487,6 +514,30 @@ class Context:
             x1, y1 = min(x1, bx + bw), min(y1, by + bh)
         x0, y0 = min(x0, self.width), min(y0, self.height)    # a box beyond the buffer
         return x0, y0, max(x0, x1), max(y0, y1)
+
+    # -- pixel history --------------------------------------------------------------
+    def trace_pixels(self, pixels: Iterable[tuple[int, int]]) -> None:
+        """Start recording the history of these pixels, (x, y) pairs in GL window
+        coordinates (x from the left, y from the bottom row: ``read_pixels()`` shows
+        pixel (x, y) at row ``height - 1 - y``). Every later clear and draw adds its
+        events until :meth:`end_trace`; a new call starts a new trace. Draws while
+        tracing run a traced variant of the fragment loop (compiled on first use);
+        untraced draws are not slowed. See docs/teaching.md."""
+        self._trace = PixelTrace(pixels, self.width, self.height, self.framebuffer.hdr)
+        self._tracing = True
+
+    def end_trace(self) -> None:
+        """Stop recording; the histories recorded so far stay readable."""
+        self._tracing = False
+
+    def pixel_history(self, x: int, y: int) -> PixelHistory:
+        """Every clear and fragment that reached traced pixel (x, y) (GL window
+        coordinates, y up) since :meth:`trace_pixels`, in order: a list of
+        :class:`~softpipe.teaching.ClearEvent` and :class:`~softpipe.teaching.FragmentEvent`
+        that prints as a table."""
+        if self._trace is None:
+            raise ValueError("x, y: no pixel is traced; call trace_pixels() before drawing")
+        return self._trace.history(x, y)
 
     # -- reading back ---------------------------------------------------------------
     def read_pixels(self) -> np.ndarray:

@@ -15,7 +15,9 @@ Triangles wholly inside are passed through untouched (the common case costs one
 vectorized test); those that cross a plane are clipped by Sutherland-Hodgman in Numba,
 interpolating every packed varying linearly in clip space (which is what makes
 perspective-correct interpolation of the clipped vertices right), and fanned back into
-triangles in the original primitive order.
+triangles in the original primitive order. Each output triangle carries the index of
+the input triangle it came from (``source``), so the pixel history can name the
+triangle as the mesh gives it.
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ def plane_distances(clip: np.ndarray, guard: float) -> np.ndarray:
 
 
 def clip_triangles(vertices: np.ndarray, triangles: np.ndarray,
-                   guard: float) -> tuple[np.ndarray, np.ndarray]:
+                   guard: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Clip triangles against the clip volume.
 
     Parameters
@@ -54,21 +56,24 @@ def clip_triangles(vertices: np.ndarray, triangles: np.ndarray,
     vertices : (N', 4 + K) float64, every one inside the clip volume: the vertices the
         kept triangles use and the new vertices on the planes.
     triangles : (T', 3) int64 indices into them, in primitive order.
+    source : (T',) int64, the index in the input ``triangles`` of each output triangle
+        (a clipped triangle fans into several with the same source).
     """
     outside = plane_distances(vertices, guard) < 0.0                       # (N, 7)
     outcodes = outside.astype(np.uint8) @ (1 << np.arange(PLANE_COUNT, dtype=np.uint8))
-    if not outcodes.any():
-        return vertices, triangles                          # the common case: all inside
+    if not outcodes.any():                                  # the common case: all inside
+        return vertices, triangles, np.arange(len(triangles))
     corner_codes = outcodes[triangles]                                     # (T, 3)
     rejected = (corner_codes[:, 0] & corner_codes[:, 1] & corner_codes[:, 2]) != 0
     crossing = ((corner_codes[:, 0] | corner_codes[:, 1] | corner_codes[:, 2]) != 0) & ~rejected
     if not crossing.any():
-        return _referenced(vertices, triangles[~rejected])
+        kept = np.flatnonzero(~rejected)
+        return (*_referenced(vertices, triangles[kept]), kept)
     status = np.where(rejected, 0, np.where(crossing, 2, 1)).astype(np.int8)
-    new_vertices, new_count, out_triangles, tri_count = _clip_kernel(
+    new_vertices, new_count, out_triangles, out_source, tri_count = _clip_kernel(
         vertices, triangles, status, guard)
-    return _referenced(np.concatenate([vertices, new_vertices[:new_count]]),
-                       out_triangles[:tri_count])
+    return (*_referenced(np.concatenate([vertices, new_vertices[:new_count]]),
+                         out_triangles[:tri_count]), out_source[:tri_count])
 
 
 def _referenced(vertices: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -116,6 +121,7 @@ def _clip_kernel(vertices, triangles, status, guard):
     max_vertices = 3 + PLANE_COUNT
     new_vertices = np.empty((crossing * PLANE_COUNT * 2, width))
     out = np.empty((len(triangles) + crossing * (max_vertices - 3), 3), dtype=np.int64)
+    out_source = np.empty(len(out), dtype=np.int64)
     polygon = np.empty(max_vertices, dtype=np.int64)
     clipped = np.empty(max_vertices, dtype=np.int64)
     new_count = 0
@@ -123,6 +129,7 @@ def _clip_kernel(vertices, triangles, status, guard):
     for t in range(len(triangles)):
         if status[t] == 1:
             out[tri_count] = triangles[t]
+            out_source[tri_count] = t
             tri_count += 1
             continue
         if status[t] == 0:
@@ -166,5 +173,6 @@ def _clip_kernel(vertices, triangles, status, guard):
             out[tri_count, 0] = polygon[0]
             out[tri_count, 1] = polygon[k]
             out[tri_count, 2] = polygon[k + 1]
+            out_source[tri_count] = t
             tri_count += 1
-    return new_vertices, new_count, out, tri_count
+    return new_vertices, new_count, out, out_source, tri_count

@@ -46,6 +46,8 @@ class SetupTriangles:
     depth_offset : (T,) float64, glPolygonOffset's offset (zeros when disabled).
     depth, inv_w : (N,) float64, window z and 1 / w_clip per vertex.
     varyings : (N, K) float64 per vertex.
+    primitive : (T,) int64, each triangle's index in the triangles given to the setup
+        (culling and empty triangles leave gaps), for the pixel history.
     """
 
     corners: np.ndarray
@@ -57,6 +59,7 @@ class SetupTriangles:
     depth: np.ndarray
     inv_w: np.ndarray
     varyings: np.ndarray
+    primitive: np.ndarray
 
     def __len__(self) -> int:
         return len(self.bbox)
@@ -138,7 +141,7 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
     return SetupTriangles(
         corners=corners, edges=edges, bias=(~owned).astype(np.int64), bbox=bbox,
         plane=plane, depth_offset=offset, depth=depth, inv_w=inv_w,
-        varyings=vertices[:, 4:],
+        varyings=vertices[:, 4:], primitive=kept,
     )
 
 
