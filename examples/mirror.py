@@ -57,8 +57,9 @@ def drawFloor(ctx: sp.Context) -> None:
     ctx.draw(_floor())
 
 
-def drawNinja(ctx: sp.Context) -> None:
-    ctx.draw(_ninja())
+def drawNinja(ctx: sp.Context, model: sp.Mesh | None = None) -> None:
+    """The stand-in figure, or ``model`` in its place (``python -m softpipe.demo --mesh``)."""
+    ctx.draw(ninja_mesh() if model is None else model)
 
 
 @lru_cache(maxsize=1)
@@ -67,7 +68,7 @@ def _floor() -> sp.Mesh:
 
 
 @lru_cache(maxsize=1)
-def _ninja() -> sp.Mesh:
+def ninja_mesh() -> sp.Mesh:
     """A figure of trimesh primitives in vertex colours: legs, body, belt, head, arms, a
     sword; its feet are 0.05 above the floor."""
     def part(mesh, offset, rgb, rotation=None):
@@ -98,8 +99,9 @@ def _ninja() -> sp.Mesh:
     return sp.as_mesh(figure)
 
 
-def mirror(ctx: sp.Context, culling: bool = False) -> None:
-    """The listing. With ``culling``, CULL_FACE is on and the reflected pass culls FRONT."""
+def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None) -> None:
+    """The listing. With ``culling``, CULL_FACE is on and the reflected pass culls FRONT;
+    ``model`` replaces the figure (drawNinja)."""
     if culling:
         ctx.enable(sp.CULL_FACE)
     ctx.disable(sp.DEPTH_TEST)                               # glDisable(GL_DEPTH_TEST);
@@ -117,7 +119,7 @@ def mirror(ctx: sp.Context, culling: bool = False) -> None:
     if culling:
         ctx.cull_face(sp.FRONT)                              #   (the culling flip)
     setLightSourcePositions(ctx)                             # setLightSourcePositions();
-    drawNinja(ctx)                                           # drawNinja();
+    drawNinja(ctx, model)                                    # drawNinja();
     if culling:
         ctx.cull_face(sp.BACK)
     ctx.pop_matrix()                                         # glPopMatrix();
@@ -128,7 +130,7 @@ def mirror(ctx: sp.Context, culling: bool = False) -> None:
     ctx.color(0.7, 0.0, 0.0, 0.40)                           # glColor4f(0.7, 0.0, 0.0, 0.40);
     drawFloor(ctx)                                           # drawFloor();
     ctx.disable(sp.BLEND)                                    # glDisable(GL_BLEND);
-    drawNinja(ctx)                                           # drawNinja();
+    drawNinja(ctx, model)                                    # drawNinja();
 
 
 def main(argv: list[str] | None = None) -> int:

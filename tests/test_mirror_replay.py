@@ -1,20 +1,13 @@
 """The planar-mirror replay (examples/mirror.py) against an independent composition and
 against the same calls drawn by llvmpipe."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import softpipe as sp
+from softpipe.examples import mirror
 from softpipe.pipeline.fragment_ops import to_unorm8
 from softpipe.transforms import planar_reflection
-
-spec = importlib.util.spec_from_file_location(
-    "mirror_replay", Path(__file__).parents[1] / "examples" / "mirror.py")
-mirror = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(mirror)
 
 SIZE = (160, 120)
 

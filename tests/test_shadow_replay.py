@@ -2,20 +2,14 @@
 text's, the stencil-clipped once-per-pixel shadow, the footprint against segment-mesh
 intersection, a light sweep through the occluder's height, and llvmpipe."""
 
-import importlib.util
 import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import softpipe as sp
 from softpipe import transforms
-
-spec = importlib.util.spec_from_file_location(
-    "shadow_replay", Path(__file__).parents[1] / "examples" / "shadow.py")
-shadow = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(shadow)
+from softpipe.examples import shadow
 
 SIZE = (200, 150)
 SHADOW_BLACK = np.array([0, 0, 0, 128])          # SHADOW_RGBA through the 8-bit buffer
@@ -120,7 +114,7 @@ def test_the_shadow_footprint_matches_segment_mesh_intersection():
     near, far = near[:, :3] / near[:, 3:], far[:, :3] / far[:, 3:]
     points = near + (-near[:, 1] / (far[:, 1] - near[:, 1]))[:, None] * (far - near)
     model = transforms.rotation(shadow.X_ROT, 1, 0, 0) @ transforms.rotation(shadow.Y_ROT, 0, 1, 0)
-    jet = shadow._jet(coloured=False)
+    jet = shadow.jet_mesh()
     world = (np.column_stack([jet.positions, np.ones(len(jet.positions))]) @ model.T)[:, :3]
     # only segments that pass the jet's bounding sphere can hit it
     light = shadow.LIGHT_POSITION[:3]
