@@ -1,10 +1,14 @@
-"""``python -m softpipe.demo NAME``: render a demo scene to a PNG.
+"""``python -m softpipe.demo NAME``: render a demo scene to a PNG, or to an animated GIF.
 
     python -m softpipe.demo list
-    python -m softpipe.demo lit --size 640x480 --out lit.png
+    python -m softpipe.demo mirror --size 640x480 --out mirror.png --buffers
+    python -m softpipe.demo shadow --frames 24          # shadow.gif: the light circles
+    python -m softpipe.demo mirror --mesh bunny.ply     # any mesh trimesh loads
 
-Each demo is a function of a Context drawing one frame; ``--mesh FILE`` replaces the
-default model by any mesh trimesh can load.
+A demo is one function ``draw(ctx, frame)`` registered with ``@demo(name, description)``:
+it draws one frame of its scene into ``ctx`` (a softpipe Context, or the GL twin's
+GLContext), with ``frame.model`` (the loaded ``--mesh``, or None for its own model) at
+the animation time ``frame.phase`` in [0, 1). See docs/demos.md.
 """
 
 from __future__ import annotations
@@ -12,16 +16,93 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
+import numpy as np
 import trimesh
 
 import softpipe as sp
 from softpipe.shapes import checkered_floor
+from softpipe.teaching import depth_image, stencil_image
+from softpipe.transforms import rotation
+from softpipe.validation import integer, positive_finite
 
 
-def _lit_scene(ctx: sp.Context, model: trimesh.Trimesh) -> None:
+@dataclass(frozen=True)
+class Frame:
+    """What one frame of a demo draws: ``model`` (the ``--mesh`` as loaded, or None for
+    the demo's own) at ``phase`` in [0, 1), the fraction of the animation gone by (0
+    for a still image)."""
+
+    model: trimesh.Trimesh | None = None
+    phase: float = 0.0
+
+
+@dataclass(frozen=True)
+class Demo:
+    """A registered demo: the line ``list`` prints, the function drawing one frame and
+    the image size it is drawn at unless ``--size`` says otherwise."""
+
+    description: str
+    draw: Callable[[sp.Context, Frame], None]
+    size: tuple[int, int] = (640, 480)
+
+
+DEMOS: dict[str, Demo] = {}
+
+
+def demo(name: str, description: str, size: tuple[int, int] = (640, 480)):
+    """Register ``draw(ctx, frame)`` as ``python -m softpipe.demo NAME`` (a decorator)."""
+    if not isinstance(name, str) or not name.isidentifier() or name == "list" or name in DEMOS:
+        raise ValueError(f"name: expected a new demo name other than 'list', got {name!r}")
+    if not isinstance(description, str) or not description:
+        raise TypeError(f"description: expected the line `list` prints, got {description!r}")
+    size = (integer("size", size[0], minimum=1), integer("size", size[1], minimum=1))
+
+    def register(draw: Callable[[sp.Context, Frame], None]):
+        DEMOS[name] = Demo(description, draw, size)
+        return draw
+    return register
+
+
+def place(model: trimesh.Trimesh, size: float, centre=(0.0, 0.0, 0.0),
+          bottom: float | None = None, rgb=(0.75, 0.78, 0.85)) -> sp.Mesh:
+    """A copy of ``model`` scaled so its largest extent is ``size``, its bounding box
+    centred on ``centre`` (or, with ``bottom``, standing on y = bottom); a mesh without
+    vertex colours gets the colour ``rgb``."""
+    size = positive_finite("size", size)
+    model = model.copy()
+    model.apply_translation(-model.bounding_box.centroid)
+    model.apply_scale(size / max(model.extents.max(), 1e-12))
+    offset = np.array(centre, dtype=float)
+    if bottom is not None:
+        offset[1] = bottom - model.bounds[0][1]
+    model.apply_translation(offset)
+    mesh = sp.as_mesh(model)
+    if mesh.colors is None:
+        mesh = sp.Mesh(mesh.positions, mesh.triangles, normals=mesh.normals,
+                       texcoords=mesh.texcoords, colors=np.tile(rgb, (len(mesh.positions), 1)))
+    return mesh
+
+
+def turned(mesh: sp.Mesh, degrees: float) -> sp.Mesh:
+    """``mesh`` turned by ``degrees`` about the y axis (positions and normals)."""
+    if degrees == 0.0:
+        return mesh
+    turn = rotation(degrees, 0.0, 1.0, 0.0)[:3, :3]
+    normals = None if mesh.normals is None else mesh.normals @ turn.T
+    return sp.Mesh(mesh.positions[:, :3] @ turn.T, mesh.triangles, normals=normals,
+                   texcoords=mesh.texcoords, colors=mesh.colors)
+
+
+# -- the demos --------------------------------------------------------------------------
+
+@demo("lit", "a model lit by two fixed-function lights over a checkered floor; turns")
+def _lit_scene(ctx: sp.Context, frame: Frame) -> None:
     """A model lit by two GL 1.x lights above a checkered floor, fixed-function."""
+    model = _torus() if frame.model is None else place(frame.model, 1.2)
     ctx.clear_color(0.08, 0.09, 0.12, 1.0)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     ctx.enable(sp.DEPTH_TEST)
@@ -48,20 +129,59 @@ def _lit_scene(ctx: sp.Context, model: trimesh.Trimesh) -> None:
     ctx.material(sp.FRONT_AND_BACK, sp.SHININESS, 40.0)
     ctx.push_matrix()
     ctx.translate(0.0, 0.7, 0.0)
+    ctx.rotate(360.0 * frame.phase, 0.0, 1.0, 0.0)
     ctx.draw(model)
     ctx.pop_matrix()
 
 
-def _default_model() -> trimesh.Trimesh:
-    return trimesh.creation.torus(major_radius=0.55, minor_radius=0.22,
-                                  major_sections=96, minor_sections=48)
+@lru_cache(maxsize=1)
+def _torus() -> sp.Mesh:
+    return sp.as_mesh(trimesh.creation.torus(major_radius=0.55, minor_radius=0.22,
+                                             major_sections=96, minor_sections=48))
 
 
-DEMOS: dict[str, tuple[str, Callable[[sp.Context, trimesh.Trimesh], None]]] = {
-    "lit": ("a model lit by two fixed-function lights over a checkered floor", _lit_scene),
-}
+@demo("mirror", "the lecture's stencil-buffer planar mirror (examples/mirror.py); turns")
+def _mirror(ctx: sp.Context, frame: Frame) -> None:
+    """The planar-mirror replay (LECTURE.md 3a), the figure turning about its axis."""
+    from softpipe.examples import mirror
+    figure = mirror.ninja_mesh() if frame.model is None else place(frame.model, 1.6,
+                                                                   bottom=0.05)
+    mirror.set_up_view(ctx)
+    mirror.mirror(ctx, model=turned(figure, 360.0 * frame.phase))
 
 
+@demo("shadow", "the projected shadow (examples/shadow.py): left the listing's order, "
+      "right the text's, stencil-clipped; the light circles", size=(960, 400))
+def _shadow(ctx: sp.Context, frame: Frame) -> None:
+    """The projected-shadow replay (LECTURE.md 4) side by side: the listing's RenderScene,
+    whose shadow paints over the jet, and the text's order with the shadow clipped to
+    the ground and darkening once; the light circles the vertical axis."""
+    from softpipe.examples import shadow
+    jet = None if frame.model is None else place(frame.model, 90.0,
+                                                 centre=(0.0, shadow.JET_HEIGHT, 0.0))
+    light = rotation(360.0 * frame.phase, 0.0, 1.0, 0.0) @ shadow.LIGHT_POSITION
+    left = ctx.width // 2
+    ctx.enable(sp.SCISSOR_TEST)
+    for x, width, scene in ((0, left, shadow.render_scene),
+                            (left, ctx.width - left, shadow.render_scene_done_right)):
+        if width == 0:
+            continue
+        ctx.viewport(x, 0, width, ctx.height)
+        ctx.scissor(x, 0, width, ctx.height)
+        shadow.set_up_view(ctx, eye=SHADOW_EYE, aspect=width / ctx.height)
+        scene(ctx, light, jet)
+    ctx.disable(sp.SCISSOR_TEST)
+    ctx.viewport(0, 0, ctx.width, ctx.height)
+
+
+SHADOW_EYE = (-160.0, 200.0, 120.0)
+"""The shadow demo's camera, on the light's side: the shadow lies behind the jet on
+screen, so the listing's order paints it over the jet's wing and body."""
+
+
+# -- the command line -------------------------------------------------------------------
+
+MAX_FRAMES = 360
 def parse_size(text: str) -> tuple[int, int]:
     """``WIDTHxHEIGHT`` as (width, height), for argparse (``type=parse_size``)."""
     try:
@@ -73,31 +193,78 @@ def parse_size(text: str) -> tuple[int, int]:
     return width, height
 
 
+def parse_frames(text: str) -> int:
+    """A frame count in 1..MAX_FRAMES, for argparse."""
+    try:
+        frames = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of frames, got {text!r}") \
+            from None
+    if not 1 <= frames <= MAX_FRAMES:
+        raise argparse.ArgumentTypeError(f"frames must lie in 1..{MAX_FRAMES}, got {frames}")
+    return frames
+
+
+def load_model(path: Path) -> trimesh.Trimesh:
+    """The mesh in ``path`` (any format trimesh loads); ValueError if there is none."""
+    try:
+        model = trimesh.load(path, force="mesh")
+    except Exception as error:  # trimesh raises many kinds
+        raise ValueError(f"cannot load --mesh {path}: {error}") from None
+    if not isinstance(model, trimesh.Trimesh) or len(model.faces) == 0:
+        raise ValueError(f"cannot load --mesh {path}: it holds no triangles")
+    return model
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m softpipe.demo", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("name", choices=[*DEMOS, "list"], help="the demo to render, or list")
-    parser.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT")
-    parser.add_argument("--out", type=Path, help="PNG path (default: NAME.png here)")
+    parser.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the demo's)")
+    parser.add_argument("--out", type=Path,
+                        help="image path (default: NAME.png, or NAME.gif with --frames, here)")
     parser.add_argument("--mesh", type=Path, help="a mesh file to use instead of the default model")
+    parser.add_argument("--frames", type=parse_frames,
+                        help=f"write an animated GIF of this many frames (1..{MAX_FRAMES})")
+    parser.add_argument("--buffers", action="store_true",
+                        help="also write the depth buffer (grey) and the stencil buffer "
+                             "(palette colours) next to the image, as NAME-depth, NAME-stencil")
     args = parser.parse_args(argv)
     if args.name == "list":
-        for name, (description, _) in DEMOS.items():
-            print(f"{name:12s} {description}")
+        for name, entry in DEMOS.items():
+            print(f"{name:12s} {entry.description}")
         return 0
-    model = _default_model()
+    animated = args.frames is not None
+    out = args.out or Path(f"{args.name}.{'gif' if animated else 'png'}")
+    if animated and out.suffix.lower() != ".gif":
+        parser.error(f"--frames writes an animated GIF: --out must end in .gif, got {out}")
+    model = None
     if args.mesh is not None:
         try:
-            model = trimesh.load(args.mesh, force="mesh")
-        except Exception as error:  # trimesh raises many kinds
-            parser.exit(2, f"{parser.prog}: error: cannot load --mesh {args.mesh}: {error}\n")
-        model.apply_translation(-model.bounding_box.centroid)
-        model.apply_scale(1.2 / max(model.extents.max(), 1e-12))
-    ctx = sp.Context(*args.size)
-    DEMOS[args.name][1](ctx, model)
-    out = args.out or Path(f"{args.name}.png")
-    ctx.save_png(out)
-    print(out.resolve())
+            model = load_model(args.mesh)
+        except ValueError as error:
+            parser.exit(2, f"{parser.prog}: error: {error}\n")
+    chosen = DEMOS[args.name]
+    size = args.size or chosen.size
+    images: dict[str, list[np.ndarray]] = {"": [], "-depth": [], "-stencil": []}
+    count = args.frames or 1
+    for k in range(count):
+        ctx = sp.Context(*size)
+        chosen.draw(ctx, Frame(model, k / count))
+        images[""].append(ctx.read_pixels()[..., :3])
+        if args.buffers:
+            images["-depth"].append(depth_image(ctx.read_depth()))
+            images["-stencil"].append(stencil_image(ctx.read_stencil()))
+    import imageio.v3 as iio
+    for suffix, frames in images.items():
+        if not frames:
+            continue
+        path = out.with_name(f"{out.stem}{suffix}{out.suffix}")
+        if animated:
+            iio.imwrite(path, np.stack(frames), duration=80, loop=0)
+        else:
+            iio.imwrite(path, frames[0])
+        print(path.resolve())
     return 0
 
 

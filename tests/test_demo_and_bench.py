@@ -5,10 +5,12 @@ import sys
 
 import imageio.v3 as iio
 import numpy as np
+import pytest
 import trimesh
 
 import softpipe as sp
 from softpipe import bench, demo
+from softpipe.teaching.buffer_images import STENCIL_PALETTE
 
 
 def test_demo_lit_writes_the_image_it_prints(tmp_path, capsys):
@@ -23,7 +25,8 @@ def test_demo_lit_writes_the_image_it_prints(tmp_path, capsys):
 
 
 def test_demo_rejects_bad_arguments_with_exit_code_2():
-    for args in (["lit", "--size", "0x10"], ["nosuchdemo"], ["lit", "--mesh", "/no/such.obj"]):
+    for args in (["lit", "--size", "0x10"], ["nosuchdemo"], ["lit", "--mesh", "/no/such.obj"],
+                 ["mirror", "--frames", "0"]):
         result = subprocess.run([sys.executable, "-m", "softpipe.demo", *args],
                                 capture_output=True, text=True)
         assert result.returncode == 2, args
@@ -33,7 +36,88 @@ def test_demo_rejects_bad_arguments_with_exit_code_2():
 def test_demo_list_names_every_demo(capsys):
     assert demo.main(["list"]) == 0
     listed = capsys.readouterr().out.split()
+    assert {"lit", "mirror", "shadow"} <= set(demo.DEMOS)
     assert all(name in listed for name in demo.DEMOS)
+
+
+@pytest.mark.parametrize("args", [["mirror", "--frames", "0"], ["shadow", "--frames", "-3"],
+                                  ["mirror", "--frames", "two"], ["mirror", "--size", "64x"],
+                                  ["mirror", "--frames", "2", "--out", "mirror.png"]])
+def test_demo_rejects_bad_frames_and_sizes_with_exit_code_2(args, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        demo.main(args)
+    assert exit_.value.code == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_demo_rejects_a_file_that_holds_no_mesh(tmp_path, capsys):
+    bad = tmp_path / "broken.obj"
+    bad.write_text("this is not a mesh\n")
+    with pytest.raises(SystemExit) as exit_:
+        demo.main(["mirror", "--mesh", str(bad)])
+    assert exit_.value.code == 2
+    assert "cannot load --mesh" in capsys.readouterr().err
+
+
+def test_demo_mirror_writes_its_image_and_buffers_where_it_says(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)                     # the default --out: mirror.png here
+    assert demo.main(["mirror", "--size", "160x120", "--buffers"]) == 0
+    printed = capsys.readouterr().out.split()
+    names = ["mirror.png", "mirror-depth.png", "mirror-stencil.png"]
+    assert printed == [str((tmp_path / name).resolve()) for name in names]
+    image, depth, stencil = (iio.imread(tmp_path / name) for name in names)
+    assert image.shape == depth.shape == stencil.shape == (120, 160, 3)
+    floor = np.all(stencil == STENCIL_PALETTE[1], axis=-1)      # stencil 1 where the floor is
+    assert 3000 < floor.sum() < 120 * 160 and np.all(stencil[~floor] == STENCIL_PALETTE[0])
+    assert (image[floor][:, 0] > image[floor][:, 2] + 20).mean() > 0.9   # the red floor
+    assert np.all(depth[:3] == 255)                             # cleared depth: white
+    assert depth[floor].max() < 255
+
+
+def test_demo_frames_write_an_animated_gif_of_a_turning_figure(tmp_path, capsys):
+    out = tmp_path / "turn.gif"
+    assert demo.main(["mirror", "--size", "64x48", "--frames", "3", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.strip() == str(out.resolve())
+    frames = iio.imread(out)
+    assert frames.shape == (3, 48, 64, 3)
+    assert not np.array_equal(frames[0], frames[1])
+
+
+def test_demo_mesh_replaces_the_model_in_the_replays(tmp_path):
+    path = tmp_path / "ball.ply"
+    trimesh.creation.icosphere(subdivisions=2).export(path)
+    model = demo.load_model(path)
+    for name in ("mirror", "shadow"):
+        ours, default = sp.Context(96, 64), sp.Context(96, 64)
+        demo.DEMOS[name].draw(ours, demo.Frame(model))
+        demo.DEMOS[name].draw(default, demo.Frame())
+        assert (np.abs(ours.read_pixels().astype(int) - default.read_pixels()) > 8).sum() > 100
+
+
+def test_place_scales_centres_and_stands_a_model_on_a_plane():
+    box = trimesh.creation.box((2.0, 4.0, 1.0))
+    box.apply_translation((5.0, 5.0, 5.0))
+    mesh = demo.place(box, 1.6, bottom=0.05)
+    low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    np.testing.assert_allclose(high - low, [0.8, 1.6, 0.4])
+    np.testing.assert_allclose([low[0] + high[0], low[1], low[2] + high[2]], [0, 0.05, 0],
+                               atol=1e-12)
+    assert mesh.colors is not None                               # uncoloured: given one
+    turned = demo.turned(mesh, 90.0)
+    np.testing.assert_allclose(turned.positions[:, 0], mesh.positions[:, 2], atol=1e-12)
+
+
+def test_a_demo_is_registered_by_one_function_and_names_are_checked():
+    @demo.demo("clear_only", "a cleared frame, for this test")
+    def clear_only(ctx, frame):
+        ctx.clear(sp.COLOR_BUFFER_BIT)
+    try:
+        assert demo.DEMOS["clear_only"].draw is clear_only
+        for name in ("list", "clear_only", "no spaces", 3):
+            with pytest.raises(ValueError, match="name"):
+                demo.demo(name, "taken or invalid")
+    finally:
+        del demo.DEMOS["clear_only"]
 
 
 def test_bench_measures_softpipe_and_llvmpipe_on_a_small_scene():
