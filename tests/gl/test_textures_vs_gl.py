@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from twin_helpers import FULL_SCREEN, quad
+from twin_helpers import DECAL_GLSL, FULL_SCREEN, quad
 
 import softpipe as sp
 from softpipe.gl import GLContext, GLSLProgram
-from softpipe.textures import CubeMap, Texture2D, cube_face, texture_2d
+from softpipe.programs import DECAL
+from softpipe.textures import CubeMap, Texture2D, cube_face
 
 SIDE = 100
 POSITION_VERTEX = """#version 330 core
@@ -145,33 +146,6 @@ def test_cube_mip_levels_match_llvmpipe():
 
 # -- 2D textures ------------------------------------------------------------------------
 
-UV_GLSL = GLSLProgram("""#version 330 core
-in vec4 position;
-in vec2 texcoord;
-uniform mat4 modelViewProj;
-out vec2 uv;
-void main() { gl_Position = modelViewProj * position; uv = texcoord; }
-""", """#version 330 core
-uniform sampler2D tex;
-in vec2 uv;
-out vec4 frag_color;
-void main() { frag_color = texture(tex, uv); }
-""")
-
-
-def uv_vertex(attributes, uniforms):
-    clip = attributes["position"] @ uniforms["modelViewProj"].T
-    return sp.VertexOutput(clip, {"uv": attributes["texcoord"]})
-
-
-@sp.fragment_program(varyings={"uv": 2}, derivatives=("uv",), textures=("tex",))
-def textured(uv, uv_dx, uv_dy, tex):
-    return texture_2d(tex, uv[0], uv[1], uv_dx[0], uv_dx[1], uv_dy[0], uv_dy[1])
-
-
-UV_PROGRAM = sp.Program(uv_vertex, textured)
-
-
 def draw_both(mesh: sp.Mesh, texture: Texture2D, size: int, perspective: bool,
               hdr: bool = False):
     """(softpipe, llvmpipe) images of ``mesh`` textured by ``texture``, top row first."""
@@ -182,9 +156,9 @@ def draw_both(mesh: sp.Mesh, texture: Texture2D, size: int, perspective: bool,
             ctx.perspective(60.0, 1.0, 0.5, 100.0)
             ctx.matrix_mode(sp.MODELVIEW)
             ctx.look_at((0, 0.2, 0), (0, -0.4, -4), (0, 1, 0))
-        program = UV_GLSL if isinstance(ctx, GLContext) else UV_PROGRAM
+        program = DECAL_GLSL if isinstance(ctx, GLContext) else DECAL
         ctx.clear(sp.COLOR_BUFFER_BIT)
-        ctx.draw(mesh, program=program, textures={"tex": texture})
+        ctx.draw(mesh, program=program, textures={"decalMap": texture})
         images.append(ctx.read_pixels_float() if hdr else ctx.read_pixels())
     return images
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 import softpipe as sp
-from softpipe.gl import GLContext
+from softpipe.gl import GLContext, GLSLProgram
 
 
 def both(width: int, height: int, **kwargs) -> tuple[sp.Context, GLContext]:
@@ -21,3 +21,17 @@ def quad(x0: float, y0: float, x1: float, y1: float, z: float = 0.0, **fields) -
 
 FULL_SCREEN = quad(-1.0, -1.0, 1.0, 1.0)
 ALL_BUFFERS = sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT
+
+DECAL_GLSL = GLSLProgram("""#version 330 core
+in vec4 position;
+in vec2 texcoord;
+uniform mat4 modelViewProj;
+out vec2 texCoord;
+void main() { gl_Position = modelViewProj * position; texCoord = texcoord; }
+""", """#version 330 core
+uniform sampler2D decalMap;
+in vec2 texCoord;
+out vec4 frag_color;
+void main() { frag_color = texture(decalMap, texCoord); }
+""")
+"""softpipe.programs.DECAL in GLSL: tex2D(decalMap, texCoord), the texture's own filters."""

@@ -1,0 +1,47 @@
+"""Every demo of ``python -m softpipe.demo``, and the cached projected shadow, drawn by the
+same calls in softpipe and in the GL twin (llvmpipe): >= 99.5 % of pixels within 2/255."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from twin_helpers import DECAL_GLSL
+
+import softpipe as sp
+from softpipe import demo
+from softpipe.examples import shadow
+from softpipe.gl import GLContext
+
+
+def agreement(ours: np.ndarray, theirs: np.ndarray) -> float:
+    """The fraction of pixels whose channels all differ by at most 2/255."""
+    return float((np.abs(ours.astype(int) - theirs).max(axis=-1) <= 2).mean())
+
+
+@pytest.mark.parametrize("name", sorted(demo.DEMOS))
+@pytest.mark.parametrize("phase", [0.0, 0.3])
+def test_each_demo_agrees_with_llvmpipe(name, phase):
+    width, height = demo.DEMOS[name].size
+    images = []
+    for context_type in (sp.Context, GLContext):
+        ctx = context_type(width // 2, height // 2)
+        demo.DEMOS[name].draw(ctx, demo.Frame(phase=phase))
+        images.append(ctx.read_pixels())
+    share = agreement(*images)
+    print(f"{name} at phase {phase}: {100 * share:.3f} % of pixels within 2/255")
+    assert share >= 0.995
+
+
+def test_the_cached_shadow_agrees_with_llvmpipe():
+    """The texture rendered and the textured ground drawn by each side with its own
+    context: softpipe's DECAL and its GLSL twin sample the same float texels."""
+    images = []
+    for context_type, program in ((sp.Context, sp.programs.DECAL), (GLContext, DECAL_GLSL)):
+        ctx = context_type(320, 240)
+        shadow.set_up_view(ctx)
+        shadow.render_scene_cached(ctx, shadow.ShadowTexture(context_type=context_type),
+                                   program=program)
+        images.append(ctx.read_pixels())
+    share = agreement(*images)
+    print(f"cached shadow: {100 * share:.3f} % of pixels within 2/255")
+    assert share >= 0.995
