@@ -125,14 +125,15 @@ def write_plot(path: Path, technique: dict) -> None:
     times = np.array([row["median_ms"] for row in rows])
     errors = np.maximum([row["rmse"] for row in rows], 1e-6)
     front = np.array([row["pareto"] for row in rows])
-    figure, axes = plt.subplots(figsize=(7.0, 4.5), dpi=100)
+    figure, axes = plt.subplots(figsize=(8.0, 5.0), dpi=100)
     axes.scatter(times[~front], errors[~front], color="tab:gray", label="dominated")
     axes.scatter(times[front], errors[front], color="tab:red", label="Pareto front")
     order = np.argsort(times[front])
     axes.plot(times[front][order], errors[front][order], color="tab:red", linewidth=1)
-    for t, e, row in zip(times, errors, rows, strict=True):
-        axes.annotate(row["variant"], (t, e), textcoords="offset points", xytext=(4, 4),
-                      fontsize=7)
+    for k, (t, e, row) in enumerate(zip(times, errors, rows, strict=True)):
+        axes.annotate(row["variant"], (t, e), textcoords="offset points",
+                      xytext=(5, 6 if k % 2 == 0 else -11), fontsize=7)
+    axes.margins(x=0.35, y=0.15)
     axes.set_yscale("log")
     axes.set_xlabel("median ms per frame")
     axes.set_ylabel("RMSE against the reference")

@@ -9,11 +9,9 @@ object on an empty background score the pixels the reference covers; the rest sa
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
@@ -107,6 +105,12 @@ def _camera_state(ctx: sp.Context, camera: ref.Camera, near: float, far: float) 
 def _coverage_mask(reference: Image) -> np.ndarray:
     """The pixels any of the reference's rays hit (alpha > 0)."""
     return reference[..., 3] > 0.0
+
+
+def _covered_wholly(reference: Image) -> np.ndarray:
+    """The pixels all of the reference's rays hit (alpha 1): the object's outline, whose
+    anti-aliasing no variant here attempts, is left out."""
+    return reference[..., 3] >= 1.0
 
 
 # -- environment maps of the analytic environment ---------------------------------------
@@ -235,7 +239,7 @@ def _sphere_setup(size, shade_name, variants, check=False, edges=False) -> Setup
     """The sphere's reference; scored on the pixels it covers wholly, or with ``edges``
     on every pixel it touches (the silhouette's anti-aliasing counts)."""
     reference = _sphere_reference(size, shade_name, ref.DEFAULT_SAMPLES)
-    mask = _coverage_mask(reference) if edges else reference[..., 3] >= 1.0
+    mask = _coverage_mask(reference) if edges else _covered_wholly(reference)
     return Setup([reference], mask, variants,
                  check=mirror_reference_check(size) if check else None)
 
@@ -397,7 +401,7 @@ def make_sampling(size) -> Setup:
     variants = [Variant(name, run_with(_plane_texture(minf, magf)))
                 for name, minf, magf in filters]
     reference = plane_reference(size)
-    return Setup([reference], _coverage_mask(reference), variants,
+    return Setup([reference], _covered_wholly(reference), variants,
                  check=reference_check(lambda k: plane_reference(size, k), PLANE_REFERENCE_BOUND))
 
 
@@ -464,7 +468,7 @@ def _bump_run(size, cube_size: int | None):
 
 def _bump_setup(size, variants, check=False) -> Setup:
     reference = bump_reference(size)
-    return Setup([reference], _coverage_mask(reference), variants,
+    return Setup([reference], _covered_wholly(reference), variants,
                  check=reference_check(lambda k: bump_reference(size, k), BUMP_REFERENCE_BOUND)
                  if check else None)
 
@@ -490,15 +494,6 @@ def make_baking(size) -> Setup:
 
 
 # -- the lecture's replays: planar mirror (3a) ----------------------------------------
-def _example(name: str):
-    """examples/NAME.py as a module (the replays are scripts, not a package)."""
-    path = Path(__file__).resolve().parents[2] / "examples" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"softpipe_report_{name}", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 MIRROR_EYE, MIRROR_CENTER = (0.0, 2.2, 4.6), (0.0, 0.3, 0.0)
 FLOOR_RGBA = np.array([0.7, 0.0, 0.0, 0.4])
 
@@ -510,7 +505,7 @@ def mirror_reference(size, mirror, samples: int = ref.DEFAULT_SAMPLES) -> Image:
     mirrored in y = 0) is cast against the figure, and the floor's colour blended over
     what it finds (or the clear colour) with alpha 0.4."""
     camera = ref.Camera(MIRROR_EYE, MIRROR_CENTER, (0.0, 1.0, 0.0), 40.0, *size)
-    figure = mirror._ninja()
+    figure = mirror.ninja_mesh()
     triangles = figure.positions[figure.triangles]
     colors = figure.colors[figure.triangles[:, 0], :3]
     clear = np.array([0.05, 0.05, 0.1])
@@ -552,7 +547,7 @@ def _mirror_without_stencil(mirror, ctx: sp.Context) -> None:
 
 
 def make_planar_mirror(size) -> Setup:
-    mirror = _example("mirror")
+    from softpipe.examples import mirror
 
     def run_with(draw, k=1):
         ctx = sp.Context(size[0] * k, size[1] * k)
@@ -574,6 +569,134 @@ def make_planar_mirror(size) -> Setup:
     ]
     reference = mirror_reference(size, mirror)
     return Setup([reference], np.ones(reference.shape[:2], bool), variants)
+
+
+# -- projected planar shadow (4) --------------------------------------------------------
+SHADOW_FRAMES = 8
+SHADOW_LIGHT_STEP = np.array([4.0, 0.0, 0.0, 0.0])
+"""The animation: the light moves this far along x each frame."""
+GROUND_RGB, SKY_RGB = np.array([0.35, 0.6, 0.3]), np.array([0.55, 0.7, 0.9])
+
+
+def _shadow_lights(shadow) -> list[np.ndarray]:
+    return [shadow.LIGHT_POSITION + k * SHADOW_LIGHT_STEP for k in range(SHADOW_FRAMES)]
+
+
+def _jet_world(shadow) -> np.ndarray:
+    """The jet's triangles in world space: glRotatef(xRot, 1, 0, 0) glRotatef(yRot, 0, 1, 0)."""
+    import trimesh
+    rotate = trimesh.transformations.rotation_matrix
+    model = (rotate(np.radians(shadow.X_ROT), (1, 0, 0))
+             @ rotate(np.radians(shadow.Y_ROT), (0, 1, 0)))
+    jet = shadow.jet_mesh()
+    positions = jet.positions @ model[:3, :3].T + model[:3, 3]
+    return positions[jet.triangles]
+
+
+def shadow_reference(size, shadow, light, samples: int = ref.DEFAULT_SAMPLES):
+    """One frame of the shadow scene without the jet's own pixels: per ray the ground
+    square y = 0 (|x|, |z| <= 140) or the sky; a ground point is in shadow where the
+    segment from it to the light meets the jet (ray casting, exact footprint), and then
+    its colour is half the ground's (the shadow colour (0, 0, 0, 0.5) blended once).
+
+    Returns (image, unshadowed image, shadow coverage (H, W), object pixels (H, W) bool:
+    those any ray of which meets the jet or the light's sphere, and their neighbours).
+    """
+    camera = ref.Camera((0.0, 160.0, 260.0), (0.0, 20.0, 0.0), (0.0, 1.0, 0.0), 45.0, *size)
+    jet = _jet_world(shadow)
+    import trimesh
+    bulb = trimesh.creation.uv_sphere(5.0, count=(10, 10))       # glutSolidSphere(5, 10, 10)
+    objects = np.concatenate([jet, bulb.vertices[bulb.faces] + light[:3]])
+    eye = np.asarray(camera.eye)
+    _, on_object = ref.cast(camera, samples, eye, eye + camera.window_rays(samples), objects,
+                            (0.0, np.inf))
+    ground, hit = ref.plane_hits(camera, samples, (0, 0, 0), (0, 1, 0))
+    half = shadow.GROUND_HALF_SIZE
+    hit &= (np.abs(ground[..., 0]) <= half) & (np.abs(ground[..., 2]) <= half)
+    targets = np.where(hit[..., None], ground, np.nan)
+    _, blocker = ref.cast(camera, samples, light[:3], targets, jet, (1e-9, 1.0 - 1e-9),
+                          through_plane_y=0.0)
+    shadowed = blocker >= 0
+    lit = np.where(hit[..., None], GROUND_RGB, SKY_RGB)
+    rgb = np.where(shadowed[..., None], 0.5 * lit, lit)
+    ones = np.ones(hit.shape + (1,))
+    image = ref.resolve(np.concatenate([rgb, ones], axis=-1), samples)
+    unshadowed = ref.resolve(np.concatenate([lit, ones], axis=-1), samples)
+    coverage = ref.resolve(shadowed[..., None].astype(float), samples)[..., 0]
+    touched = ref.resolve((on_object >= 0)[..., None].astype(float), samples)[..., 0] > 0
+    padded = np.pad(touched, 1)
+    near = np.zeros_like(touched)
+    for dy in range(3):
+        for dx in range(3):
+            near |= padded[dy:dy + touched.shape[0], dx:dx + touched.shape[1]]
+    return image, unshadowed, coverage, near
+
+
+class _Refreshed:
+    """Stands in for examples/shadow.py's ShadowTexture: asks it for the texture of the
+    light only every ``every`` frames, keeping the stale texture in between (a cache
+    refreshed on a budget, not on every change)."""
+
+    def __init__(self, cache, every: int):
+        self.cache, self.every, self.frame, self.light = cache, every, 0, None
+
+    def texture(self, light, *args):
+        if self.frame % self.every == 0:
+            self.light = light
+        self.frame += 1
+        return self.cache.texture(self.light, *args)
+
+
+def make_shadow(size) -> Setup:
+    from softpipe.examples import shadow
+    lights = _shadow_lights(shadow)
+    frames = [shadow_reference(size, shadow, light) for light in lights]
+    objects = np.logical_or.reduce([frame[3] for frame in frames])
+    mask = ~objects
+
+    def every_frame(order):
+        ctx = sp.Context(*size)
+
+        def run():
+            images = []
+            for light in lights:
+                shadow.set_up_view(ctx)
+                order(ctx, light)
+                images.append(_image(ctx))
+            return images
+        return run
+
+    def cached(texels, every):
+        ctx = sp.Context(*size)
+
+        def run():
+            cache = _Refreshed(shadow.ShadowTexture(texels), every)
+            images = []
+            for light in lights:
+                shadow.set_up_view(ctx)
+                shadow.render_scene_cached(ctx, cache, light)
+                images.append(_image(ctx))
+            return images
+        return run
+
+    def shadowed(image, k):
+        return np.max(np.abs(image[..., :3] - frames[k][1][..., :3]), axis=-1) > 0.1
+
+    variants = [
+        Variant("every frame, listing order", every_frame(shadow.render_scene),
+                "opaque black (blending off), not clipped to the ground"),
+        Variant("every frame, text order", every_frame(shadow.render_scene_text_order),
+                "opaque black, not clipped"),
+        Variant("every frame, stencil-clipped, blended once",
+                every_frame(shadow.render_scene_done_right)),
+        Variant("cached 512, re-rendered every frame", cached(512, 1)),
+        Variant("cached 512, re-rendered every 4th frame", cached(512, 4)),
+        Variant("cached 512, rendered once", cached(512, SHADOW_FRAMES)),
+        Variant("cached 1024, re-rendered every 4th frame", cached(1024, 4)),
+    ]
+    return Setup([frame[0] for frame in frames], mask, variants,
+                 shadow_masks=(lambda image, k: shadowed(image, k) & mask,
+                               [(frame[2] >= 0.5) & mask for frame in frames]))
 
 
 TECHNIQUES: dict[str, Technique] = {t.name: t for t in (
@@ -600,7 +723,8 @@ TECHNIQUES: dict[str, Technique] = {t.name: t for t in (
               "a receding textured plane (40 x 39.5 units, texture repeating every 2), a "
               "128 x 128 texture of a band-limited signal (plane waves)",
               "the signal averaged exactly over each of 16 sub-pixel footprints per pixel "
-              "(product of sincs of the perspective map's local linearization)",
+              "(product of sincs of the perspective map's local linearization); pixels "
+              "covered wholly",
               make_sampling),
     Technique("refraction", "Cg refract vs the slide's formula vs small angle",
               "3b (C7E3v/C7E4f)",
@@ -622,7 +746,7 @@ TECHNIQUES: dict[str, Technique] = {t.name: t for t in (
               "a bump-mapped wall lit by a near point light; normal map 256 x 256 "
               "(trilinear) of h = 0.04 sin(4 pi x) sin(4 pi y)",
               "per ray: the exact normal of h and the exact light vector, clamp(n . L, 0, 1), "
-              "16 rays per pixel", make_normalization),
+              "16 rays per pixel; pixels covered wholly", make_normalization),
     Technique("baking", "Baked vs per-frame bump lighting", "2",
               "the bump-mapped wall; baked with bump_program('exact') into textures",
               "as normalization", make_baking),
@@ -632,4 +756,13 @@ TECHNIQUES: dict[str, Technique] = {t.name: t for t in (
               "ray casting: camera rays against the figure and the floor, reflected rays "
               "from the floor against the figure (Moller-Trumbore), 16 rays per pixel",
               make_planar_mirror),
+    Technique("shadow", "Projected shadow: every frame vs cached in a texture", "4",
+              f"examples/shadow.py's scene over an animation of {SHADOW_FRAMES} frames, the "
+              "light moving 4 units along x per frame; the ground's and the sky's pixels "
+              "are scored, not the jet's or the light's (nor their neighbours)",
+              "per ground point the segment to the light cast against the jet "
+              "(Moller-Trumbore): the exact footprint, shadow = half the ground colour; "
+              "16 rays per pixel; IoU of the shadowed pixels (variant: darker than the "
+              "unshadowed ground by > 0.1; reference: shadow coverage >= 1/2)",
+              make_shadow, frames=SHADOW_FRAMES),
 )}
