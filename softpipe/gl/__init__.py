@@ -11,10 +11,12 @@
 :class:`GLContext` has the methods of :class:`softpipe.Context` (it is one); ``draw``
 takes ``program=None`` (fixed function, in GLSL) or a :class:`GLSLProgram`. Needs the
 ``gl`` extra (moderngl) and an EGL driver; :func:`available` says whether there is one.
+:mod:`softpipe.gl.lecture` has the lecture's Cg programs in GLSL (docs/glsl.md).
 """
 
+from . import lecture
 from .context import GLContext
 from .device import GLUnavailableError, available
 from .program import GLSLProgram
 
-__all__ = ["GLContext", "GLSLProgram", "GLUnavailableError", "available"]
+__all__ = ["GLContext", "GLSLProgram", "GLUnavailableError", "available", "lecture"]
