@@ -120,24 +120,26 @@ vec4 environment(vec3 r) { return textureLod(environmentMap, sphereMapCoords(r),
 
 _DECAL_LERP = """
 uniform sampler2D decalMap;
-in vec2 texCoord;
 out vec4 fragColor;
 // C7E2f / C7E4f: lerp(tex2D(decalMap, texCoord), other, amount)
 vec4 decalLerp(vec4 other, float amount) { return mix(texture(decalMap, texCoord), other, amount); }
 """
 
+_REFLECTION_VARYINGS = """
+VARYING vec2 texCoord;
+#if defined(PER_FRAGMENT)
+VARYING vec3 I;
+VARYING vec3 N;
+#elif defined(VERTEX_INDICES)
+VARYING vec2 envCoord;
+#else
+VARYING vec3 R;
+#endif
+"""
+
 _REFLECTION_VERTEX = """
-out vec2 texCoord;
 #ifdef ENV_SPHEREMAP
 uniform mat3 sphereMapBasis;                          // rows h, u, f (slide 1c)
-#endif
-#if defined(PER_FRAGMENT)
-out vec3 I;
-out vec3 N;
-#elif defined(VERTEX_INDICES)
-out vec2 envCoord;
-#else
-out vec3 R;
 #endif
 void main() {                                         // C7E1v_reflection
     vec3 n, incident;
@@ -162,14 +164,6 @@ void main() {                                         // C7E1v_reflection
 
 _REFLECTION_FRAGMENT = """
 uniform float reflectivity;
-#if defined(PER_FRAGMENT)
-in vec3 I;
-in vec3 N;
-#elif defined(VERTEX_INDICES)
-in vec2 envCoord;
-#else
-in vec3 R;
-#endif
 void main() {                                         // C7E2f_reflection
 #if defined(PER_FRAGMENT)
     vec4 reflectedColor = environment(cgReflect(I, normalize(N)));
@@ -193,8 +187,6 @@ uniform float etaRatio;
 uniform float etaRatio;
 #define REFRACT(i, n) cgRefract(i, n, etaRatio)
 #endif
-out vec2 texCoord;
-out vec3 T;
 void main() {                                         // C7E3v_refraction
     vec3 n, incident;
     worldSpace(n, incident);
@@ -203,9 +195,13 @@ void main() {                                         // C7E3v_refraction
 }
 """
 
+_REFRACTION_VARYINGS = """
+VARYING vec2 texCoord;
+VARYING vec3 T;
+"""
+
 _REFRACTION_FRAGMENT = """
 uniform float transmittance;
-in vec3 T;
 void main() {                                         // C7E4f_refraction
     fragColor = decalLerp(environment(T), transmittance);
 }
@@ -227,17 +223,20 @@ float reflectionCoefficient(vec3 i, vec3 n) {
 }
 """
 
-_DISPERSION_VERTEX = """
+_DISPERSION_VARYINGS = """
 #ifdef PER_FRAGMENT
-out vec3 I;
-out vec3 N;
+VARYING vec3 I;
+VARYING vec3 N;
 #else
-out vec3 R;
-out vec3 TRed;
-out vec3 TGreen;
-out vec3 TBlue;
-out float reflectionFactor;
+VARYING vec3 R;
+VARYING vec3 TRed;
+VARYING vec3 TGreen;
+VARYING vec3 TBlue;
+VARYING float reflectionFactor;
 #endif
+"""
+
+_DISPERSION_VERTEX = """
 void main() {                                         // C7E5v_dispersion
     vec3 n, incident;
     worldSpace(n, incident);
@@ -256,16 +255,6 @@ void main() {                                         // C7E5v_dispersion
 """
 
 _DISPERSION_FRAGMENT = """
-#ifdef PER_FRAGMENT
-in vec3 I;
-in vec3 N;
-#else
-in vec3 R;
-in vec3 TRed;
-in vec3 TGreen;
-in vec3 TBlue;
-in float reflectionFactor;
-#endif
 out vec4 fragColor;
 vec4 dispersed(vec3 r, vec3 tRed, vec3 tGreen, vec3 tBlue, float factor) {   // C7E6f
     vec4 reflectedColor = environment(r);
@@ -286,16 +275,21 @@ void main() {
 }
 """
 
+_BUMP_VARYINGS = """
+VARYING vec2 normalMapTexCoord;
+VARYING vec3 lightDirection;
+#ifdef SPECULAR
+VARYING vec3 halfAngle;
+#endif
+"""
+
 _BUMP_VERTEX = """
 in vec4 position;
 in vec2 texcoord;
 uniform mat4 modelViewProj;
 uniform vec3 lightPosition;                           // object space
-out vec2 normalMapTexCoord;
-out vec3 lightDirection;
 #ifdef SPECULAR
 uniform vec3 eyePosition;                             // object space
-out vec3 halfAngle;
 #endif
 void main() {                                         // C8E1v_bumpWall
     gl_Position = modelViewProj * position;
@@ -309,8 +303,6 @@ void main() {                                         // C8E1v_bumpWall
 
 _BUMP_FRAGMENT = """
 uniform sampler2D normalMap;
-in vec2 normalMapTexCoord;
-in vec3 lightDirection;
 out vec4 fragColor;
 vec3 expand(vec3 v) { return (v - 0.5) * 2.0; }
 #ifdef NORMALIZE_CUBE
@@ -324,7 +316,6 @@ uniform float ambient;
 uniform vec3 diffuseColor;
 uniform vec3 specularColor;
 uniform float shininess;
-in vec3 halfAngle;
 #endif
 void main() {                                         // C8E2f_bumpSurf
     vec3 normal = expand(texture(normalMap, normalMapTexCoord).xyz);
@@ -340,11 +331,14 @@ void main() {                                         // C8E2f_bumpSurf
 }
 """
 
+_DECAL_VARYINGS = """
+VARYING vec2 texCoord;
+"""
+
 _DECAL_VERTEX = """
 in vec4 position;
 in vec2 texcoord;
 uniform mat4 modelViewProj;
-out vec2 texCoord;
 void main() {
     gl_Position = modelViewProj * position;
     texCoord = texcoord;
@@ -353,17 +347,25 @@ void main() {
 
 _DECAL_FRAGMENT = """
 uniform sampler2D decalMap;
-in vec2 texCoord;
 out vec4 fragColor;
 void main() { fragColor = texture(decalMap, texCoord); }
 """
 
 
 def glsl(defines: tuple[str, ...], *pieces: str) -> str:
-    """One GLSL 330 core shader: the version line, ``#define`` each of ``defines``, then
-    the ``pieces`` in order."""
+    """One GLSL 330 core shader: the version line, ``#define`` each of ``defines`` (a
+    name, or "NAME value"), then the ``pieces`` in order."""
     lines = ["#version 330 core", *(f"#define {name}" for name in defines)]
     return "\n".join(lines + [piece.strip("\n") for piece in pieces]) + "\n"
+
+
+def shaders(defines: tuple[str, ...], varyings: str, vertex: tuple[str, ...],
+            fragment: tuple[str, ...]) -> GLSLProgram:
+    """A vertex and a fragment shader with the same ``defines`` and one declaration of
+    their ``varyings``, written with the qualifier ``VARYING`` (out in the vertex shader,
+    in in the fragment shader), before the ``vertex`` and ``fragment`` pieces."""
+    return GLSLProgram(glsl((*defines, "VARYING out"), varyings, *vertex),
+                       glsl((*defines, "VARYING in"), varyings, *fragment))
 
 
 def _choice(name: str, value: str, options) -> str:
@@ -386,9 +388,8 @@ def reflection_program(environment: str = "cube", per_fragment: bool = False,
     defines = (f"ENV_{environment.upper()}",)
     defines += ("PER_FRAGMENT",) if per_fragment else ()
     defines += ("VERTEX_INDICES",) if vertex_indices else ()
-    return GLSLProgram(glsl(defines, CG_LIBRARY, _WORLD_VERTEX, _REFLECTION_VERTEX),
-                       glsl(defines, CG_LIBRARY, _ENVIRONMENT, _DECAL_LERP,
-                            _REFLECTION_FRAGMENT))
+    return shaders(defines, _REFLECTION_VARYINGS, (CG_LIBRARY, _WORLD_VERTEX, _REFLECTION_VERTEX),
+                   (CG_LIBRARY, _ENVIRONMENT, _DECAL_LERP, _REFLECTION_FRAGMENT))
 
 
 def refraction_program(formula: str = "cg") -> GLSLProgram:
@@ -398,9 +399,9 @@ def refraction_program(formula: str = "cg") -> GLSLProgram:
     :func:`softpipe.programs.refraction_program`."""
     defines = {"cg": (), "slide": ("SLIDE",), "small_angle": ("SMALL_ANGLE",)}[
         _choice("formula", formula, FORMULAS)]
-    return GLSLProgram(glsl(defines, CG_LIBRARY, _WORLD_VERTEX, _REFRACTION_VERTEX),
-                       glsl(("ENV_CUBE",), CG_LIBRARY, _ENVIRONMENT, _DECAL_LERP,
-                            _REFRACTION_FRAGMENT))
+    return shaders((*defines, "ENV_CUBE"), _REFRACTION_VARYINGS,
+                   (CG_LIBRARY, _WORLD_VERTEX, _REFRACTION_VERTEX),
+                   (CG_LIBRARY, _ENVIRONMENT, _DECAL_LERP, _REFRACTION_FRAGMENT))
 
 
 def dispersion_program(fresnel: str = "empirical", per_fragment: bool = False) -> GLSLProgram:
@@ -413,9 +414,9 @@ def dispersion_program(fresnel: str = "empirical", per_fragment: bool = False) -
         raise ValueError("fresnel: the per-fragment variant uses the empirical factor")
     defines = ("ENV_CUBE", f"FRESNEL_{fresnel.upper()}")
     defines += ("PER_FRAGMENT",) if per_fragment else ()
-    return GLSLProgram(glsl(defines, CG_LIBRARY, _WORLD_VERTEX, _FRESNEL, _DISPERSION_VERTEX),
-                       glsl(defines, CG_LIBRARY, _ENVIRONMENT, _FRESNEL,
-                            _DISPERSION_FRAGMENT))
+    return shaders(defines, _DISPERSION_VARYINGS,
+                   (CG_LIBRARY, _WORLD_VERTEX, _FRESNEL, _DISPERSION_VERTEX),
+                   (CG_LIBRARY, _ENVIRONMENT, _FRESNEL, _DISPERSION_FRAGMENT))
 
 
 def bump_program(normalize: str = "cube", specular: bool = False) -> GLSLProgram:
@@ -424,11 +425,11 @@ def bump_program(normalize: str = "cube", specular: bool = False) -> GLSLProgram
     only (Cg) or with ``specular``, as :func:`softpipe.programs.bump_program`."""
     cube = _choice("normalize", normalize, NORMALIZATIONS) == "cube"
     defines = ("NORMALIZE_CUBE",) * cube + ("SPECULAR",) * bool(specular)
-    return GLSLProgram(glsl(defines, _BUMP_VERTEX), glsl(defines, _BUMP_FRAGMENT))
+    return shaders(defines, _BUMP_VARYINGS, (_BUMP_VERTEX,), (_BUMP_FRAGMENT,))
 
 
-DECAL = GLSLProgram(glsl((), _DECAL_VERTEX), glsl((), _DECAL_FRAGMENT))
+DECAL = shaders((), _DECAL_VARYINGS, (_DECAL_VERTEX,), (_DECAL_FRAGMENT,))
 """The twin of :data:`softpipe.programs.DECAL`: ``texture(decalMap, texCoord)``, unlit."""
 
 __all__ = ["CG_LIBRARY", "DECAL", "bump_program", "dispersion_program", "glsl",
-           "reflection_program", "refraction_program"]
+           "reflection_program", "refraction_program", "shaders"]
