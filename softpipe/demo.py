@@ -24,8 +24,19 @@ import numpy as np
 import trimesh
 
 import softpipe as sp
-from softpipe.shapes import checkered_floor
+from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
+from softpipe.textures import (
+    CubeMap,
+    Texture2D,
+    checker_decal,
+    cube_to_latlong,
+    cube_to_sphere_map,
+    normalization_cube_map,
+    procedural_environment,
+    render_cube_map,
+)
+from softpipe.textures.normal_maps import normal_map_from_height
 from softpipe.transforms import rotation
 from softpipe.validation import integer, positive_finite
 
@@ -179,9 +190,189 @@ SHADOW_EYE = (-160.0, 200.0, 120.0)
 screen, so the listing's order paints it over the jet's wing and body."""
 
 
+
+# -- the lecture's programs (softpipe.programs; in the GL twin their GLSL twins) ---------
+
+def _programs(ctx: sp.Context):
+    """softpipe.programs, or softpipe.gl.lecture (the same factories returning the GLSL
+    twins) when ``ctx`` is the GL twin, so one demo function draws in both."""
+    from softpipe.gl import GLContext
+    if isinstance(ctx, GLContext):
+        from softpipe.gl import lecture
+        return lecture
+    return sp.programs
+
+
+@lru_cache(maxsize=1)
+def _courtyard() -> CubeMap:
+    """The procedural courtyard as a cube map seen from the origin (128 x 128 faces)."""
+    return render_cube_map(procedural_environment, (0.0, 0.0, 0.0), 128)
+
+
+@lru_cache(maxsize=1)
+def _ball() -> sp.Mesh:
+    return uv_sphere(0.9, 48, 96)
+
+
+@lru_cache(maxsize=1)
+def _coarse_ball() -> sp.Mesh:
+    """Big triangles, so the lat-long seam's wrong ones are easy to see."""
+    return uv_sphere(0.9, 12, 24)
+
+
+def _environment_view(ctx: sp.Context, frame: Frame, aspect: float | None = None,
+                      eye=(0.0, 0.35, 3.0)) -> np.ndarray:
+    """The courtyard drawn around the origin from ``eye`` circling the y axis with the
+    phase (``aspect``: the viewport's, default the whole image's); returns the eye
+    position in world space."""
+    eye = rotation(360.0 * frame.phase, 0.0, 1.0, 0.0)[:3, :3] @ np.array(eye)
+    ctx.matrix_mode(sp.PROJECTION)
+    ctx.load_identity()
+    ctx.perspective(45.0, aspect or ctx.width / ctx.height, 0.1, 100.0)
+    ctx.matrix_mode(sp.MODELVIEW)
+    ctx.load_identity()
+    ctx.look_at(eye, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    procedural_environment(ctx)                           # clears, depth test on
+    return eye
+
+
+def _model(frame: Frame, default: Callable[[], sp.Mesh]) -> sp.Mesh:
+    return default() if frame.model is None else place(frame.model, 1.8)
+
+
+def _environment_mapped(ctx: sp.Context, frame: Frame, program, uniforms: dict,
+                        textures: dict, default: Callable[[], sp.Mesh] = _torus,
+                        aspect: float | None = None) -> None:
+    """The model at the origin drawn with a chapter 7 program in the courtyard."""
+    eye = _environment_view(ctx, frame, aspect)
+    ctx.draw(_model(frame, default), program,
+             uniforms={"modelToWorld": np.eye(4), "eyePositionW": eye, **uniforms},
+             textures=textures)
+
+
+@demo("envmap", "cube-map reflection (C7E1v/C7E2f, R per fragment) in a courtyard; "
+      "the camera circles")
+def _envmap(ctx: sp.Context, frame: Frame) -> None:
+    """A mirror-like torus: lerp(decal, texCUBE(env, R), 0.85) (LECTURE.md 1b)."""
+    _environment_mapped(ctx, frame, _programs(ctx).reflection_program(per_fragment=True),
+                        {"reflectivity": 0.85},
+                        {"decalMap": checker_decal(64, 8), "environmentMap": _courtyard()})
+
+
+@lru_cache(maxsize=1)
+def _latlong_map() -> Texture2D:
+    return cube_to_latlong(_courtyard(), 512, 256)
+
+
+@demo("latlong", "Blinn-Newell lat-long reflection: left (u, v) per vertex (wrong across "
+      "the seam), right per fragment", size=(960, 480))
+def _latlong(ctx: sp.Context, frame: Frame) -> None:
+    """Two views of one mirror ball (LECTURE.md 1a): the map's indices interpolated per
+    vertex break where a triangle's vertices map across u = 0; per fragment they do not."""
+    left = ctx.width // 2
+    ctx.enable(sp.SCISSOR_TEST)
+    for x, width, variant in ((0, left, {"vertex_indices": True}),
+                              (left, ctx.width - left, {"per_fragment": True})):
+        ctx.viewport(x, 0, width, ctx.height)
+        ctx.scissor(x, 0, width, ctx.height)
+        _environment_mapped(ctx, frame, _programs(ctx).reflection_program("latlong", **variant),
+                            {"reflectivity": 1.0},
+                            {"decalMap": checker_decal(8, 2), "environmentMap": _latlong_map()},
+                            default=_coarse_ball, aspect=width / ctx.height)
+    ctx.disable(sp.SCISSOR_TEST)
+    ctx.viewport(0, 0, ctx.width, ctx.height)
+
+
+@demo("spheremap", "sphere-map reflection: the map remade for each view from the cube map "
+      "(view-dependent); the camera circles")
+def _spheremap(ctx: sp.Context, frame: Frame) -> None:
+    """R in the sphere map's basis (h, u, f) = the view's (LECTURE.md 1c); the map is
+    made again for every frame's view, as the slide says it must be."""
+    eye = _environment_view(ctx, frame)
+    basis = ctx.get_matrix(sp.MODELVIEW)[:3, :3]
+    sphere_map = cube_to_sphere_map(_courtyard(), 256, basis=basis)
+    ctx.draw(_model(frame, _ball), _programs(ctx).reflection_program("spheremap",
+                                                                     per_fragment=True),
+             uniforms={"modelToWorld": np.eye(4), "eyePositionW": eye, "reflectivity": 1.0,
+                       "sphereMapBasis": basis},
+             textures={"decalMap": checker_decal(8, 2), "environmentMap": sphere_map})
+
+
+@demo("refraction", "refraction through the first surface (C7E3v/C7E4f, Cg refract, "
+      "eta 1/1.5); the camera circles")
+def _refraction(ctx: sp.Context, frame: Frame) -> None:
+    """lerp(decal, texCUBE(env, refract(I, N, 1/1.5)), 0.9) (LECTURE.md 3b)."""
+    _environment_mapped(ctx, frame, _programs(ctx).refraction_program("cg"),
+                        {"etaRatio": 1.0 / 1.5, "transmittance": 0.9},
+                        {"decalMap": checker_decal(64, 8), "environmentMap": _courtyard()},
+                        default=_ball)
+
+
+DISPERSION_ETAS = (1.0 / 1.45, 1.0 / 1.50, 1.0 / 1.55)
+"""n_air / n_glass for red, green, blue, physically ordered (blue bends more) and
+exaggerated about ten times over real glass so the fringes show."""
+
+
+@demo("dispersion", "Fresnel reflection and chromatic dispersion (C7E5v/C7E6f, per "
+      "fragment); the camera circles")
+def _dispersion(ctx: sp.Context, frame: Frame) -> None:
+    """lerp(refracted (one lookup per channel), reflected, empirical Fresnel) (3c)."""
+    _environment_mapped(ctx, frame, _programs(ctx).dispersion_program(per_fragment=True),
+                        {"etaRatio": np.array(DISPERSION_ETAS), "fresnelBias": 0.05,
+                         "fresnelScale": 0.95, "fresnelPower": 3.0},
+                        {"environmentMap": _courtyard()}, default=_ball)
+
+
+@lru_cache(maxsize=1)
+def _bricks() -> Texture2D:
+    """A height field of bricks (mortar lines 0, bricks 1, bevelled) as a normal map."""
+    j, i = np.mgrid[0:256, 0:256] / 256.0
+    rows = j * 8.0
+    columns = i * 4.0 + 0.5 * (np.floor(rows) % 2)
+    bevel = np.minimum(np.abs(rows - np.round(rows)), np.abs(columns - np.round(columns)) / 2)
+    return normal_map_from_height(np.clip(bevel * 12.0, 0.0, 1.0), scale=3.0)
+
+
+@demo("bump", "a bump-mapped brick wall (C8E1v/C8E2f, normalization cube map, diffuse + "
+      "specular); the light circles")
+def _bump(ctx: sp.Context, frame: Frame) -> None:
+    """A brick height field's normal map lit per fragment (LECTURE.md 2); the light, a
+    small yellow sphere, circles in front of the wall. ``--mesh`` does not apply: the
+    program needs the flat wall's tangent space."""
+    angle = 2.0 * np.pi * frame.phase
+    light = np.array([0.9 * np.cos(angle), 0.9 * np.sin(angle), 0.6])
+    eye = np.array([0.0, 0.0, 2.6])
+    ctx.clear_color(0.05, 0.05, 0.07, 1.0)
+    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
+    ctx.enable(sp.DEPTH_TEST)
+    ctx.matrix_mode(sp.PROJECTION)
+    ctx.load_identity()
+    ctx.perspective(45.0, ctx.width / ctx.height, 0.1, 20.0)
+    ctx.matrix_mode(sp.MODELVIEW)
+    ctx.load_identity()
+    ctx.look_at(eye, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    ctx.draw(wall(1.0), _programs(ctx).bump_program("cube", specular=True),
+             uniforms={"lightPosition": light, "eyePosition": eye, "ambient": 0.1,
+                       "diffuseColor": np.array([0.75, 0.35, 0.25]),
+                       "specularColor": np.array([0.4, 0.4, 0.35]), "shininess": 24.0},
+             textures={"normalMap": _bricks(), "normalizeCube": normalization_cube_map(32)})
+    ctx.color(1.0, 0.9, 0.1)
+    ctx.push_matrix()
+    ctx.translate(*light)
+    ctx.draw(_light_marker())
+    ctx.pop_matrix()
+
+
+@lru_cache(maxsize=1)
+def _light_marker() -> sp.Mesh:
+    return uv_sphere(0.04, 8, 16)
+
+
 # -- the command line -------------------------------------------------------------------
 
 MAX_FRAMES = 360
+
+
 def parse_size(text: str) -> tuple[int, int]:
     """``WIDTHxHEIGHT`` as (width, height), for argparse (``type=parse_size``)."""
     try:
