@@ -78,7 +78,7 @@ def run_technique(technique, size: tuple[int, int], repeat: int, progress,
     return {"name": technique.name, "title": technique.title, "lecture": technique.lecture,
             "scene": technique.scene, "reference": technique.reference,
             "reference_kind": REFERENCE_KIND, "frames": technique.frames,
-            "setup_s": setup_s, "check": setup.check, "notes": list(technique.notes),
+            "setup_s": setup_s, "check": setup.check,
             "rows": rows, "_reference_image": setup.reference[0]}
 
 

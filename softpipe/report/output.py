@@ -53,7 +53,8 @@ def markdown_table(technique: dict) -> str:
     iou = any(row.get("iou") is not None for row in rows)
     lines = [f"## {technique['title']} (`{technique['name']}`, lecture {technique['lecture']})",
              "", f"Scene: {technique['scene']}.", "",
-             f"Reference ({technique['reference_kind']}): {technique['reference']}."]
+             f"Reference ({technique['reference_kind']}): {technique['reference']} "
+             f"(scene and reference built in {technique['setup_s']:.1f} s)."]
     check = technique.get("check")
     if check:
         text = (f"Reference check ({check['method']}): RMSE {check['rmse']:.4f}, max "
@@ -61,8 +62,6 @@ def markdown_table(technique: dict) -> str:
         if "float32_rmse" in check:
             text += f"; the geometry in float32 instead: RMSE {check['float32_rmse']:.1e}"
         lines += ["", text + "."]
-    for note in technique.get("notes", []):
-        lines += ["", note]
     header = ["variant", "ms / frame", "min - max", "compile s", "RMSE", "PSNR dB",
               "max err", "> 1/255"] + (["IoU"] if iou else []) + ["Pareto", "note"]
     lines += ["", "| " + " | ".join(header) + " |",

@@ -10,7 +10,7 @@ object on an empty background score the pixels the reference covers; the rest sa
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -79,7 +79,6 @@ class Technique:
     reference: str
     make: Callable[[tuple[int, int]], Setup]
     frames: int = 1
-    notes: list[str] = field(default_factory=list)
 
 
 def _image(ctx: sp.Context) -> Image:
