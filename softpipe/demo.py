@@ -237,7 +237,14 @@ def _environment_view(ctx: sp.Context, frame: Frame, aspect: float | None = None
 
 
 def _model(frame: Frame, default: Callable[[], sp.Mesh]) -> sp.Mesh:
-    return default() if frame.model is None else place(frame.model, 1.8)
+    """The demo's model or the ``--mesh``; one without texture coordinates gets (0, 0)
+    at every vertex (GL's current texture coordinate, given explicitly so that the GL
+    twin's shaders find the attribute)."""
+    mesh = default() if frame.model is None else place(frame.model, 1.8)
+    if mesh.texcoords is not None:
+        return mesh
+    return sp.Mesh(mesh.positions, mesh.triangles, normals=mesh.normals,
+                   texcoords=np.zeros((len(mesh.positions), 2)), colors=mesh.colors)
 
 
 def _environment_mapped(ctx: sp.Context, frame: Frame, program, uniforms: dict,
@@ -253,10 +260,14 @@ def _environment_mapped(ctx: sp.Context, frame: Frame, program, uniforms: dict,
 @demo("envmap", "cube-map reflection (C7E1v/C7E2f, R per fragment) in a courtyard; "
       "the camera circles")
 def _envmap(ctx: sp.Context, frame: Frame) -> None:
-    """A mirror-like torus: lerp(decal, texCUBE(env, R), 0.85) (LECTURE.md 1b)."""
+    """A gold-tinted mirror torus: lerp(decal, texCUBE(env, R), 0.8) (LECTURE.md 1b); the
+    torus has no texture coordinates, so its decal is one colour."""
     _environment_mapped(ctx, frame, _programs(ctx).reflection_program(per_fragment=True),
-                        {"reflectivity": 0.85},
-                        {"decalMap": checker_decal(64, 8), "environmentMap": _courtyard()})
+                        {"reflectivity": 0.8},
+                        {"decalMap": _GOLD, "environmentMap": _courtyard()})
+
+
+_GOLD = checker_decal(1, 1, colors=((0.9, 0.7, 0.2), (0.9, 0.7, 0.2)))
 
 
 @lru_cache(maxsize=1)
