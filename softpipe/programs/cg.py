@@ -10,6 +10,11 @@ and 3c. Where Cg or the slides leave a result undefined, these return a finite v
   from 1e-300 to 1e300 and infinite components normalize;
 - ``refract`` under total internal reflection is the zero vector, as Cg's
   ``T * (cosT2 > 0)``; at cosT2 = 0 exactly (the critical angle) too;
+- ``refract``, ``refract_slide`` and ``fresnel_exact`` evaluate cosT2 = 1 - eta^2 (1 -
+  cosI^2) as ``(1 - eta)(1 + eta) + (eta cosI)^2``, the same number without the
+  cancellation of 1 - cosI^2 at grazing incidence: written literally it rounds to 0 for
+  |I.N| < 1e-8 when eta = 1 (T = 0 instead of I), here eta = 1 gives T = I exactly
+  (docs/stability.md);
 - ``fresnel_empirical`` raises a base that rounds below zero to 0, not to NaN.
 """
 
@@ -56,14 +61,25 @@ def reflect(i, n):
 
 
 @njit(cache=True)
+def cos_t_squared(eta: float, eta_cos_i: float) -> float:
+    """cosT^2 = 1 - eta^2 (1 - cosI^2) as (1 - eta)(1 + eta) + (eta cosI)^2: equal in exact
+    arithmetic, but 1 - cosI^2 loses cosI^2 when |cosI| < 1e-8, so the literal form
+    rounds to 0 (total internal reflection) at grazing incidence even for eta = 1. Here
+    eta = 1 gives (eta cosI)^2 exactly, whose square root is |cosI| (IEEE sqrt)."""
+    return (1.0 - eta) * (1.0 + eta) + eta_cos_i * eta_cos_i
+
+
+@njit(cache=True)
 def refract(i, n, eta: float):
     """Cg's refract(I, N, etaRatio), I and N unit length (slide 3b):
 
     cosI = -I . N;  cosT2 = 1 - eta^2 (1 - cosI^2);
     T = eta I + (eta cosI - sqrt(|cosT2|)) N;  return T * (cosT2 > 0).
+
+    cosT2 is evaluated by :func:`cos_t_squared` (eta = 1 gives T = I exactly).
     """
     cos_i = -dot(i, n)
-    cos_t2 = 1.0 - eta * eta * (1.0 - cos_i * cos_i)
+    cos_t2 = cos_t_squared(eta, eta * cos_i)
     if not cos_t2 > 0.0:                                   # total internal reflection
         return (0.0, 0.0, 0.0)
     k = eta * cos_i - math.sqrt(cos_t2)
@@ -76,10 +92,12 @@ def refract_slide(i, n, r: float):
 
     Algebraically Cg's refract: k^2 = 1 - r^2 (1 - (i.n)^2) = cosT2. Where the radicand is
     negative (total internal reflection; the slide would take sqrt of a negative number)
-    the zero vector, as Cg.
+    the zero vector, as Cg. The radicand 1 + (w - r)(w + r) is evaluated as
+    (1 - r)(1 + r) + w^2 (:func:`cos_t_squared`): the slide's grouping rounds it to 0 at
+    grazing incidence when r is near 1 (w - r and w + r lose w).
     """
     w = -dot(i, n) * r
-    radicand = 1.0 + (w - r) * (w + r)
+    radicand = cos_t_squared(r, w)
     if not radicand > 0.0:
         return (0.0, 0.0, 0.0)
     k = math.sqrt(radicand)
@@ -108,9 +126,10 @@ def fresnel_exact(i, n, eta: float) -> float:
     """Reflectance of unpolarized light at a dielectric interface (the Fresnel
     equations), eta = n1 / n2, I and N unit length: (R_s + R_p) / 2 with
     R_s = ((eta cosI - cosT) / (eta cosI + cosT))^2,
-    R_p = ((eta cosT - cosI) / (eta cosT + cosI))^2; 1 under total internal reflection."""
+    R_p = ((eta cosT - cosI) / (eta cosT + cosI))^2; 1 under total internal reflection
+    (cosT2 <= 0, by :func:`cos_t_squared`: eta = 1 gives 0 for any cosI > 0)."""
     cos_i = min(abs(dot(i, n)), 1.0)
-    cos_t2 = 1.0 - eta * eta * (1.0 - cos_i * cos_i)
+    cos_t2 = cos_t_squared(eta, eta * cos_i)
     if not cos_t2 > 0.0:
         return 1.0
     cos_t = math.sqrt(cos_t2)
