@@ -121,23 +121,21 @@ def linear_footprint(s, t, width, height):
 
 
 @njit(cache=True)
-def bilinear(c00, c10, c01, c11, alpha, beta):
-    """GL's LINEAR weighting of four texels (eq. 8.22)."""
-    a0 = (1.0 - alpha) * (1.0 - beta)
-    a1 = alpha * (1.0 - beta)
-    a2 = (1.0 - alpha) * beta
-    a3 = alpha * beta
-    return (a0 * c00[0] + a1 * c10[0] + a2 * c01[0] + a3 * c11[0],
-            a0 * c00[1] + a1 * c10[1] + a2 * c01[1] + a3 * c11[1],
-            a0 * c00[2] + a1 * c10[2] + a2 * c01[2] + a3 * c11[2],
-            a0 * c00[3] + a1 * c10[3] + a2 * c01[3] + a3 * c11[3])
+def mix(c0, c1, f):
+    """(1 - f) c0 + f c1 per channel, evaluated as c0 + f (c1 - c0) (as llvmpipe's lerp):
+    equal texels give themselves exactly, which the weighted sum, whose weights round to a
+    sum of 1 +- 1 ulp, does not (a flat normal map must decode to (0, 0, 1) exactly).
+    LINEAR_MIPMAP_* between two levels (eq. 8.23)."""
+    return (c0[0] + f * (c1[0] - c0[0]), c0[1] + f * (c1[1] - c0[1]),
+            c0[2] + f * (c1[2] - c0[2]), c0[3] + f * (c1[3] - c0[3]))
 
 
 @njit(cache=True)
-def mix(c0, c1, f):
-    """(1 - f) c0 + f c1 per channel: LINEAR_MIPMAP_* between two levels (eq. 8.23)."""
-    return ((1.0 - f) * c0[0] + f * c1[0], (1.0 - f) * c0[1] + f * c1[1],
-            (1.0 - f) * c0[2] + f * c1[2], (1.0 - f) * c0[3] + f * c1[3])
+def bilinear(c00, c10, c01, c11, alpha, beta):
+    """GL's LINEAR weighting of four texels (eq. 8.22), as two lerps along s and one
+    along t (:func:`mix`; the same value in exact arithmetic, and exact for equal
+    texels)."""
+    return mix(mix(c00, c10, alpha), mix(c01, c11, alpha), beta)
 
 
 @njit(cache=True, inline='always')
