@@ -14,7 +14,9 @@ flat map holds (0.5, 0.5, 1) and decodes to (0, 0, 1) exactly.
   The differences wrap around at the last column and row, as a REPEAT texture tiles.
 
 Normalization divides by the largest component first, so slopes of 1e4 and more stay
-finite: the normal then lies almost in the tangent plane, as it should.
+finite: the normal then lies almost in the tangent plane, as it should; a slope that
+overflows float64 (height steps near 1e308) is taken as the largest float, so its normal
+lies in the tangent plane.
 """
 
 from __future__ import annotations
@@ -51,6 +53,14 @@ def normal_map_from_height(height, scale: float = 1.0, **texture_options) -> Tex
     differences (module docstring); ``scale`` is the height of one unit of h in texels."""
     height = float_array("height", height, (None, None)).astype(np.float64)
     scale = finite_scalar("scale", scale)
-    d_u = np.roll(height, -1, axis=1) - height
-    d_v = np.roll(height, -1, axis=0) - height
-    return _encoded(-scale * d_u, -scale * d_v, **texture_options)
+    with np.errstate(over="ignore", invalid="ignore"):
+        d_u = np.roll(height, -1, axis=1) - height
+        d_v = np.roll(height, -1, axis=0) - height
+        b_u, b_v = -scale * d_u, -scale * d_v
+    # A slope beyond float64 (a step of 2e308, or a huge scale) is a vertical step: its
+    # normal lies in the tangent plane, the limit of large finite slopes (not NaN);
+    # scale 0 times an overflowed step is flat.
+    big = np.finfo(np.float64).max
+    b_u = np.nan_to_num(b_u, nan=0.0, posinf=big, neginf=-big)
+    b_v = np.nan_to_num(b_v, nan=0.0, posinf=big, neginf=-big)
+    return _encoded(b_u, b_v, **texture_options)
