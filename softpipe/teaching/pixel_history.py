@@ -192,7 +192,7 @@ class PixelTrace:
     def __init__(self, pixels, width: int, height: int, hdr: bool):
         self.pixels = _pixel_list(pixels, width, height)
         self.hdr = hdr
-        self.slot = np.full((height, width), -1, dtype=np.int64)
+        self.slot = np.full((height, width), -1, dtype=np.int32)
         for i, (x, y) in enumerate(self.pixels):
             self.slot[y, x] = i
         self.events: list[list] = [[] for _ in self.pixels]
@@ -227,8 +227,9 @@ class PixelTrace:
         box, so the most boxes over one traced pixel bounds its records: the loop, which
         checks no bounds, cannot write past the log."""
         capacity = 1
+        x0, y0, x1, y1 = (np.ascontiguousarray(bbox[:, k]) for k in range(4))
         for x, y in self.pixels:
-            inside = (bbox[:, 0] <= x) & (x <= bbox[:, 2]) & (bbox[:, 1] <= y) & (y <= bbox[:, 3])
+            inside = (x0 <= x) & (x <= x1) & (y0 <= y) & (y <= y1)
             capacity = max(capacity, int(np.count_nonzero(inside)))
         log = np.full((len(self.pixels), capacity, len(TRACE_LAYOUT)), np.nan)
         return self.slot, np.zeros(len(self.pixels), dtype=np.int64), log
@@ -275,12 +276,14 @@ def perspective_barycentrics(corners: np.ndarray, viewport: tuple[int, int, int,
     b is proportional to M^-1 (x_ndc, y_ndc, 1), and M^-1's rows are proportional to
     the cross products of M's columns; no corner need be in front of the eye."""
     vx, vy, vw, vh = viewport
-    point = np.array([(x + 0.5 - vx) * 2.0 / vw - 1.0, (y + 0.5 - vy) * 2.0 / vh - 1.0, 1.0])
-    columns = corners[:, [0, 1, 3]]
-    weights = np.array([np.cross(columns[(k + 1) % 3], columns[(k + 2) % 3]) @ point
-                        for k in range(3)])
-    weights /= weights.sum()
-    return tuple(float(b) for b in weights)
+    px, py = (x + 0.5 - vx) * 2.0 / vw - 1.0, (y + 0.5 - vy) * 2.0 / vh - 1.0
+    columns = [(float(c[0]), float(c[1]), float(c[3])) for c in corners]
+    weights = []
+    for k in range(3):
+        (ax, ay, aw), (bx, by, bw) = columns[(k + 1) % 3], columns[(k + 2) % 3]
+        weights.append(px * (ay * bw - aw * by) + py * (aw * bx - ax * bw) + (ax * by - ay * bx))
+    total = sum(weights)
+    return tuple(w / total for w in weights)
 
 
 def draw_state(ops, raster, program_name: str, triangles: int) -> dict:
