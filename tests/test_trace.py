@@ -348,3 +348,13 @@ def test_bad_history_queries_and_labels_are_rejected():
         ctx.pixel_history(0, 0.0)
     with pytest.raises(TypeError, match="label"):
         ctx.draw(triangles(WHOLE), label=3)
+
+
+def test_the_gl_twin_refuses_to_trace():
+    gl = pytest.importorskip("softpipe.gl")
+    try:
+        twin = gl.GLContext(4, 4)
+    except gl.GLUnavailableError:
+        pytest.skip("no OpenGL context here")
+    with pytest.raises(NotImplementedError, match="trace_pixels"):
+        twin.trace_pixels([(0, 0)])

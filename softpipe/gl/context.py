@@ -121,11 +121,17 @@ class GLContext(Context):
                 raise ValueError(f"mask: glClear({mask:#x}) gave GL_INVALID_VALUE; use "
                                  "COLOR_BUFFER_BIT, DEPTH_BUFFER_BIT and STENCIL_BUFFER_BIT")
 
+    def trace_pixels(self, pixels) -> None:
+        """Not in the twin: llvmpipe keeps no per-fragment record to build a history from."""
+        raise NotImplementedError("trace_pixels: the GL twin has no pixel history; trace the "
+                                  "same calls on a softpipe.Context")
+
     # -- drawing --------------------------------------------------------------------
     def draw(self, mesh, program: GLSLProgram | None = None,
              uniforms: Mapping[str, object] | None = None,
-             textures: Mapping[str, object] | None = None) -> None:
-        """Draw the triangles of ``mesh`` with GL.
+             textures: Mapping[str, object] | None = None, *, label: str | None = None) -> None:
+        """Draw the triangles of ``mesh`` with GL (``label``, a draw's name in softpipe's
+        pixel history, is ignored: GL draws are not traced).
 
         ``program=None`` is the fixed-function pipeline (GLSL of
         :mod:`softpipe.gl.fixed_function`); otherwise a :class:`GLSLProgram`, whose
