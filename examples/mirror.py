@@ -13,7 +13,10 @@ stand-in figure built from trimesh primitives, standing just above the floor) an
 
 With ``--culling`` back faces are culled, and the reflected pass culls front faces
 instead: the mirror matrix S(1, -1, 1) has determinant -1 and turns every front face
-clockwise on screen (the lecture's warning).
+clockwise on screen (the lecture's warning). With ``--tilted`` the mirror is the same
+square turned into the plane :data:`TILTED_MIRROR` beside the figure, and glScalef's
+place is taken by glMultMatrixf(M), the general mirror matrix M = F^-1 S(1, -1, 1) F in
+its stable Householder form (:func:`softpipe.transforms.planar_reflection`).
 """
 
 from __future__ import annotations
@@ -27,9 +30,14 @@ import trimesh
 import softpipe as sp
 from softpipe.demo import parse_size
 from softpipe.shapes import ground_square
+from softpipe.transforms import planar_reflection
 
 FLOOR_HALF_SIZE = 1.6
 LIGHT_POSITION = (1.5, 3.0, 2.0, 1.0)
+TILTED_MIRROR = ((1.0, 0.25, 0.7), (-1.4, 1.9, -0.7))
+"""(normal, point) of the tilted mirror: to the figure's right (the viewer's left),
+turned toward it and leaning back; the figure stands wholly in front of it (a reflected point behind the mirror would show in it: the stencil
+clips to the mirror's outline on screen, not to its half-space)."""
 
 
 def set_up_view(ctx: sp.Context) -> None:
@@ -53,8 +61,29 @@ def setLightSourcePositions(ctx: sp.Context) -> None:
     ctx.light(sp.LIGHT0, sp.POSITION, LIGHT_POSITION)     # glLightfv(GL_LIGHT0, GL_POSITION, ...)
 
 
-def drawFloor(ctx: sp.Context) -> None:
+def drawFloor(ctx: sp.Context, plane=None) -> None:
+    """The square of y = 0, or with ``plane`` = (normal, point) that square turned into
+    the plane (+y onto the normal, the origin onto the point)."""
+    if plane is None:
+        ctx.draw(_floor())
+        return
+    ctx.push_matrix()
+    ctx.mult_matrix(plane_frame(*plane))
     ctx.draw(_floor())
+    ctx.pop_matrix()
+
+
+def plane_frame(normal, point) -> np.ndarray:
+    """A rigid motion taking the plane y = 0 to the plane through ``point`` with
+    ``normal``: columns x', n, z' (an orthonormal basis around n) and the point."""
+    n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    z = np.cross(helper, n)
+    z /= np.linalg.norm(z)
+    frame = np.eye(4)
+    frame[:3, 0], frame[:3, 1], frame[:3, 2] = np.cross(n, z), n, z
+    frame[:3, 3] = point
+    return frame
 
 
 def drawNinja(ctx: sp.Context, model: sp.Mesh | None = None) -> None:
@@ -99,9 +128,11 @@ def ninja_mesh() -> sp.Mesh:
     return sp.as_mesh(figure)
 
 
-def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None) -> None:
+def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None,
+           plane=None) -> None:
     """The listing. With ``culling``, CULL_FACE is on and the reflected pass culls FRONT;
-    ``model`` replaces the figure (drawNinja)."""
+    ``model`` replaces the figure (drawNinja); ``plane`` = (normal, point) makes the
+    mirror that plane's square, reflected through M = planar_reflection(normal, point)."""
     if culling:
         ctx.enable(sp.CULL_FACE)
     ctx.disable(sp.DEPTH_TEST)                               # glDisable(GL_DEPTH_TEST);
@@ -109,13 +140,16 @@ def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None)
     ctx.enable(sp.STENCIL_TEST)                              # glEnable(GL_STENCIL_TEST);
     ctx.stencil_op(sp.REPLACE, sp.REPLACE, sp.REPLACE)       # glStencilOp(GL_REPLACE, ...);
     ctx.stencil_func(sp.ALWAYS, 1, 0xFFFFFFFF)               # glStencilFunc(GL_ALWAYS, 1, 0xffffffff);
-    drawFloor(ctx)                                           # drawFloor();
+    drawFloor(ctx, plane)                                    # drawFloor();
     ctx.color_mask(True, True, True, True)                   # glColorMask(GL_TRUE, ...);
     ctx.enable(sp.DEPTH_TEST)                                # glEnable(GL_DEPTH_TEST);
     ctx.stencil_func(sp.EQUAL, 1, 0xFFFFFFFF)                # glStencilFunc(GL_EQUAL, 1, 0xffffffff);
     ctx.stencil_op(sp.KEEP, sp.KEEP, sp.KEEP)                # glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
     ctx.push_matrix()                                        # glPushMatrix();
-    ctx.scale(1.0, -1.0, 1.0)                                # glScalef(1.0, -1.0, 1.0);
+    if plane is None:
+        ctx.scale(1.0, -1.0, 1.0)                            # glScalef(1.0, -1.0, 1.0);
+    else:
+        ctx.mult_matrix(planar_reflection(*plane))           #   (tilted: glMultMatrixf(M))
     if culling:
         ctx.cull_face(sp.FRONT)                              #   (the culling flip)
     setLightSourcePositions(ctx)                             # setLightSourcePositions();
@@ -128,7 +162,7 @@ def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None)
     ctx.enable(sp.BLEND)                                     # glEnable(GL_BLEND);
     ctx.blend_func(sp.SRC_ALPHA, sp.ONE_MINUS_SRC_ALPHA)     # glBlendFunc(GL_SRC_ALPHA, ...);
     ctx.color(0.7, 0.0, 0.0, 0.40)                           # glColor4f(0.7, 0.0, 0.0, 0.40);
-    drawFloor(ctx)                                           # drawFloor();
+    drawFloor(ctx, plane)                                    # drawFloor();
     ctx.disable(sp.BLEND)                                    # glDisable(GL_BLEND);
     drawNinja(ctx, model)                                    # drawNinja();
 
@@ -138,12 +172,14 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--culling", action="store_true",
                         help="cull back faces, and front faces in the mirrored pass")
+    parser.add_argument("--tilted", action="store_true",
+                        help="a tilted mirror beside the figure, reflected through M")
     parser.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT")
     parser.add_argument("--out", default="mirror.png", help="PNG path")
     args = parser.parse_args(argv)
     ctx = sp.Context(*args.size)
     set_up_view(ctx)
-    mirror(ctx, culling=args.culling)
+    mirror(ctx, culling=args.culling, plane=TILTED_MIRROR if args.tilted else None)
     ctx.save_png(args.out)
     print(args.out)
     return 0

@@ -12,36 +12,42 @@ from softpipe.transforms import planar_reflection
 SIZE = (160, 120)
 
 
-def replay(context_type=sp.Context, culling=False):
+FLOOR = ((0.0, 1.0, 0.0), (0.0, 0.0, 0.0))
+PLANES = [pytest.param(None, id="floor"), pytest.param(mirror.TILTED_MIRROR, id="tilted")]
+
+
+def replay(context_type=sp.Context, culling=False, plane=None):
     ctx = context_type(*SIZE)
     mirror.set_up_view(ctx)
-    mirror.mirror(ctx, culling=culling)
+    mirror.mirror(ctx, culling=culling, plane=plane)
     return ctx
 
 
-def separate(draw, hdr=False, reflected=False):
+def separate(draw, hdr=False, reflected=False, plane=None):
     """One scene function drawn alone, with depth test, under the replay's camera; with
-    ``reflected`` through M = planar_reflection((0, 1, 0), 0) and a mirrored light."""
+    ``reflected`` through M = planar_reflection(normal, point) of the mirror's plane and
+    a mirrored light."""
     ctx = sp.Context(*SIZE, hdr=hdr)
     mirror.set_up_view(ctx)
     ctx.enable(sp.DEPTH_TEST)
     if reflected:
-        ctx.mult_matrix(planar_reflection((0, 1, 0), (0, 0, 0)))
+        ctx.mult_matrix(planar_reflection(*(plane or FLOOR)))
     mirror.setLightSourcePositions(ctx)
     draw(ctx)
     return ctx
 
 
-def test_mirror_replay_equals_an_independent_composition():
-    ctx = replay()
-    floor_mask = separate_floor_mask()
-    reflection = separate(mirror.drawNinja, reflected=True)
+@pytest.mark.parametrize("plane", PLANES)
+def test_mirror_replay_equals_an_independent_composition(plane):
+    ctx = replay(plane=plane)
+    floor_mask = separate_floor_mask(plane)
+    reflection = separate(mirror.drawNinja, reflected=True, plane=plane)
     reflected_rgba = reflection.read_pixels()
     reflected_covered = reflection.read_depth() < 1.0
 
     def red_floor(c):
         c.color(0.7, 0.0, 0.0, 0.4)
-        mirror.drawFloor(c)
+        mirror.drawFloor(c, plane)
     floor_colour = separate(red_floor, hdr=True).read_pixels_float().astype(np.float64)
     ninja = separate(mirror.drawNinja)
     ninja_covered = ninja.read_depth() < 1.0
@@ -58,26 +64,39 @@ def test_mirror_replay_equals_an_independent_composition():
     expected[floor_mask] = np.vectorize(to_unorm8)(blended).astype(np.uint8)
     expected[ninja_covered] = ninja.read_pixels()[ninja_covered]
     image = ctx.read_pixels()
-    assert floor_mask.sum() > 3000 and inside.sum() > 300 and ninja_covered.sum() > 1000
+    assert floor_mask.sum() > 2500 and inside.sum() > 200 and ninja_covered.sum() > 1000
     assert np.array_equal(image, expected)
 
 
-def separate_floor_mask():
+def separate_floor_mask(plane=None):
     ctx = sp.Context(*SIZE)
     mirror.set_up_view(ctx)
     ctx.enable(sp.DEPTH_TEST)
-    mirror.drawFloor(ctx)
+    mirror.drawFloor(ctx, plane)
     return ctx.read_depth() < 1.0
 
 
-def test_no_reflected_pixel_falls_outside_the_floor():
-    ctx = replay()
-    outside = ~separate_floor_mask() & ~(separate(mirror.drawNinja).read_depth() < 1.0)
+@pytest.mark.parametrize("plane", PLANES)
+def test_no_reflected_pixel_falls_outside_the_floor(plane):
+    ctx = replay(plane=plane)
+    outside = ~separate_floor_mask(plane) & ~(separate(mirror.drawNinja).read_depth() < 1.0)
     clear = np.rint(np.array([0.05, 0.05, 0.1, 1.0]) * 255)
     assert np.all(ctx.read_pixels()[outside] == clear)
-    # and the unclipped reflection does reach outside the floor at this view
-    reflected = separate(mirror.drawNinja, reflected=True).read_depth() < 1.0
-    assert (reflected & outside).sum() > 100
+    # and the unclipped reflection does reach outside the mirror at this view
+    reflected = separate(mirror.drawNinja, reflected=True, plane=plane).read_depth() < 1.0
+    assert (reflected & outside).sum() > 30
+
+
+def test_the_tilted_mirror_frame_puts_the_square_in_the_plane():
+    normal, point = mirror.TILTED_MIRROR
+    frame = mirror.plane_frame(normal, point)
+    assert np.allclose(frame[:3, :3].T @ frame[:3, :3], np.eye(3))
+    assert np.isclose(np.linalg.det(frame[:3, :3]), 1.0)
+    n = np.array(normal) / np.linalg.norm(normal)
+    corners = mirror._floor().positions @ frame[:3, :3].T + frame[:3, 3]
+    assert np.allclose((corners - point) @ n, 0.0)
+    # the figure stands wholly in front of the mirror (no reflected point in front of it)
+    assert np.all((mirror.ninja_mesh().positions - point) @ n > 0.0)
 
 
 def test_the_culling_flip_keeps_the_image_and_culling_without_it_does_not():
@@ -96,16 +115,17 @@ def test_the_culling_flip_keeps_the_image_and_culling_without_it_does_not():
     assert (np.abs(wrong.astype(int) - right).max(axis=-1) > 8).sum() > 200
 
 
+@pytest.mark.parametrize("plane", PLANES)
 @pytest.mark.parametrize("culling", [False, True])
-def test_mirror_replay_agrees_with_llvmpipe(culling):
+def test_mirror_replay_agrees_with_llvmpipe(culling, plane):
     gl = pytest.importorskip("softpipe.gl")
     try:
-        theirs = replay(gl.GLContext, culling=culling).read_pixels().astype(int)
+        theirs = replay(gl.GLContext, culling=culling, plane=plane).read_pixels().astype(int)
     except gl.GLUnavailableError:
         import os
         if os.environ.get("CI"):
             raise
         pytest.skip("no OpenGL context here")
-    ours = replay(culling=culling).read_pixels()
+    ours = replay(culling=culling, plane=plane).read_pixels()
     close = np.abs(ours - theirs).max(axis=-1) <= 2
     assert close.mean() >= 0.995
