@@ -15,6 +15,10 @@ import os
 # process is busy (../shared/MEASURED.md); passive waiting costs nothing measurable.
 os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
+from .compile_cache import use_keyed_numba_cache  # noqa: E402
+
+use_keyed_numba_cache()             # before any cached Numba function is defined
+
 from .constants import *  # noqa: E402,F401,F403  (GL enumerants)
 from .context import Context  # noqa: E402
 from .mesh import Mesh, as_mesh  # noqa: E402

@@ -4,9 +4,10 @@ Why generated: the fragment program must be compiled *into* the loop (a call thr
 function pointer is 1.1-1.6x slower, ../shared/MEASURED.md), and a disabled test must
 cost nothing. So :data:`LOOP_TEMPLATE` is filled in with the program's import and call
 and with the enabled features as module constants (``DEPTH_TEST = False``), written to
-a file in the compile cache (:func:`cache_dir`) and imported; Numba folds the constant
-branches away and caches the machine code next to the file, so a second process loads
-it instead of compiling. Programs that cannot be imported by module and name (defined
+a file in the compile cache (:func:`softpipe.compile_cache.cache_dir`, named with the hash
+of all softpipe sources) and imported; Numba folds the constant
+branches away and caches the machine code (keyed the same way), so a second process
+loads it instead of compiling. Programs that cannot be imported by module and name (defined
 in ``__main__`` or a notebook) get the same loop compiled in memory.
 
 The loop runs over 64x64 screen tiles in parallel (``prange``; tiles own disjoint
@@ -39,11 +40,11 @@ import importlib.util
 import os
 import sys
 import textwrap
-from pathlib import Path
 
 import numpy as np
 from numba import njit
 
+from ..compile_cache import SOURCES_HASH, cache_dir
 from ..programs.program import FragmentProgram
 from .setup import SUBPIXEL
 
@@ -230,22 +231,7 @@ OPS_LAYOUT = ("depth_func", "stencil_func", "stencil_ref", "stencil_value_mask",
               "mask_r", "mask_g", "mask_b", "mask_a")
 """Meaning of each entry of the int64 ``ops`` array the loop reads."""
 
-_SOURCES = sorted(Path(__file__).parents[1].rglob("*.py"))
-_TEMPLATE_HASH = hashlib.sha1(b"".join(p.read_bytes() for p in _SOURCES)).hexdigest()[:12]
-"""Keys every generated loop: Numba's cache does not see changes to the functions a
-cached function calls (the samplers, the per-fragment operations), so any change to
-softpipe's sources makes new loops."""
 _LOADED: dict[tuple, object] = {}
-
-
-def cache_dir() -> Path:
-    """Where generated loops and their compiled code live: $SOFTPIPE_CACHE_DIR, else
-    $XDG_CACHE_HOME/softpipe, else ~/.cache/softpipe."""
-    root = os.environ.get("SOFTPIPE_CACHE_DIR")
-    if root:
-        return Path(root)
-    xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(xdg) / "softpipe"
 
 
 def fragment_loop(program: FragmentProgram, *, depth_test: bool, depth_write: bool,
@@ -344,7 +330,7 @@ def _build(program: FragmentProgram, flags: dict):
         namespace = {"PROGRAM": program.kernel, "__name__": "softpipe_generated_loop"}
         exec(compile(source, f"<softpipe loop for {program.name}>", "exec"), namespace)
         return namespace["rasterize"]
-    key = f"{_TEMPLATE_HASH}{program.source_hash}{source}"
+    key = f"{SOURCES_HASH}{program.source_hash}{source}"
     digest = hashlib.sha1(key.encode()).hexdigest()[:16]
     name = f"softpipe_loop_{program.name}_{digest}"
     folder = cache_dir()
