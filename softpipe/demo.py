@@ -110,6 +110,18 @@ def turned(mesh: sp.Mesh, degrees: float) -> sp.Mesh:
 
 # -- the demos --------------------------------------------------------------------------
 
+def look(ctx: sp.Context, eye, target, fovy: float, far: float,
+         aspect: float | None = None) -> None:
+    """gluPerspective(fovy, aspect, 0.1, far) and gluLookAt(eye, target, +y), both
+    matrices loaded afresh; ``aspect`` defaults to the whole image's."""
+    ctx.matrix_mode(sp.PROJECTION)
+    ctx.load_identity()
+    ctx.perspective(fovy, aspect or ctx.width / ctx.height, 0.1, far)
+    ctx.matrix_mode(sp.MODELVIEW)
+    ctx.load_identity()
+    ctx.look_at(eye, target, (0.0, 1.0, 0.0))
+
+
 @demo("lit", "a model lit by two fixed-function lights over a checkered floor; turns")
 def _lit_scene(ctx: sp.Context, frame: Frame) -> None:
     """A model lit by two GL 1.x lights above a checkered floor, fixed-function."""
@@ -118,12 +130,7 @@ def _lit_scene(ctx: sp.Context, frame: Frame) -> None:
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     ctx.enable(sp.DEPTH_TEST)
     ctx.enable(sp.CULL_FACE)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.load_identity()
-    ctx.perspective(40.0, ctx.width / ctx.height, 0.1, 50.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.load_identity()
-    ctx.look_at((2.2, 1.6, 3.4), (0.0, 0.1, 0.0), (0.0, 1.0, 0.0))
+    look(ctx, (2.2, 1.6, 3.4), (0.0, 0.1, 0.0), 40.0, 50.0)
 
     ctx.draw(checkered_floor(8, 2.5))                             # unlit, vertex colours
 
@@ -226,12 +233,7 @@ def _environment_view(ctx: sp.Context, frame: Frame, aspect: float | None = None
     phase (``aspect``: the viewport's, default the whole image's); returns the eye
     position in world space."""
     eye = rotation(360.0 * frame.phase, 0.0, 1.0, 0.0)[:3, :3] @ np.array(eye)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.load_identity()
-    ctx.perspective(45.0, aspect or ctx.width / ctx.height, 0.1, 100.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.load_identity()
-    ctx.look_at(eye, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    look(ctx, eye, (0.0, 0.0, 0.0), 45.0, 100.0, aspect)
     procedural_environment(ctx)                           # clears, depth test on
     return eye
 
@@ -356,12 +358,7 @@ def _bump(ctx: sp.Context, frame: Frame) -> None:
     ctx.clear_color(0.05, 0.05, 0.07, 1.0)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     ctx.enable(sp.DEPTH_TEST)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.load_identity()
-    ctx.perspective(45.0, ctx.width / ctx.height, 0.1, 20.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.load_identity()
-    ctx.look_at(eye, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    look(ctx, eye, (0.0, 0.0, 0.0), 45.0, 20.0)
     ctx.draw(wall(1.0), _programs(ctx).bump_program("cube", specular=True),
              uniforms={"lightPosition": light, "eyePosition": eye, "ambient": 0.1,
                        "diffuseColor": np.array([0.75, 0.35, 0.25]),
