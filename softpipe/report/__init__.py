@@ -5,6 +5,7 @@ scored against ground truths that are independent of the rasterizer (docs/report
 - :mod:`.techniques`: per technique its scene, reference and variants;
 - :mod:`.measure`: timing (median of >= 5 runs after a warm-up, compile time apart);
 - :mod:`.metrics`: RMSE, PSNR, max error, share of pixels off by > 1/255, IoU, Pareto;
+- :mod:`.runner`: one technique, every variant timed and scored;
 - :mod:`.output`: Markdown, CSV, JSON, plots (matplotlib, optional), progress bar;
 - :mod:`.__main__`: the command line.
 """

@@ -78,8 +78,8 @@ def show_report(technique: str, size: tuple[int, int] = (64, 64), repeat: int = 
     The times are this machine's, now; docs/report.md has the 256 x 256 run."""
     import io
 
-    from ..report.__main__ import run_technique
     from ..report.output import Progress, markdown_table
+    from ..report.runner import run_technique
     from ..report.techniques import TECHNIQUES
 
     if technique not in TECHNIQUES:
