@@ -6,8 +6,10 @@ specular, depth test, back-face culling) at 512x512 and 1024x768, with about 1k,
 stage, and the same calls are drawn by Mesa llvmpipe through the GL twin
 (:mod:`softpipe.gl`, vertex buffers resident as a GL program keeps them, timed up to
 glFinish). It also measures a fresh process's first frame with an empty and with a warm
-compile cache, and the peak memory of a frame. Timings vary by up to ~1.6x between runs
-on these machines; ratios within one run are steadier. Nothing here is a test.
+compile cache, the peak memory of a frame, and what the pixel history costs: the
+mirror replay untraced and with 1, 16 and 256 traced pixels, alternating frame by frame.
+Timings vary by up to ~1.6x between runs on these machines; ratios within one run are
+steadier. Nothing here is a test.
 """
 
 from __future__ import annotations
@@ -124,6 +126,38 @@ def first_frames() -> dict[str, tuple[float, float, float]]:
     return results
 
 
+TRACED_PIXELS = (0, 1, 16, 256)
+
+
+def time_tracing(repeat: int) -> dict[int, float]:
+    """Median ms of the 640x480 mirror replay with each count of traced pixels (0:
+    untraced), the counts interleaved frame by frame so they share the machine's load;
+    the pixels are spread over the image on a grid."""
+    import numpy as np
+
+    from softpipe.examples import mirror
+
+    def replay(count: int) -> float:
+        ctx = sp.Context(640, 480)
+        start = time.perf_counter()
+        if count:
+            side = int(np.ceil(np.sqrt(count)))
+            xs, ys = np.meshgrid(np.linspace(20, 620, side), np.linspace(20, 460, side))
+            pixels = list(zip(xs.ravel().astype(int), ys.ravel().astype(int), strict=True))
+            ctx.trace_pixels(pixels[:count])
+        mirror.set_up_view(ctx)
+        mirror.mirror(ctx)
+        return time.perf_counter() - start
+
+    for count in TRACED_PIXELS:                          # compile the traced loops
+        replay(count)
+    times = {count: [] for count in TRACED_PIXELS}
+    for _ in range(repeat):
+        for count in TRACED_PIXELS:
+            times[count].append(replay(count))
+    return {count: 1e3 * statistics.median(values) for count, values in times.items()}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m softpipe.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -155,6 +189,12 @@ def main(argv: list[str] | None = None) -> int:
                   + " | ".join(f"{ours[name]:.2f}" for name in STAGES)
                   + f" | {ours['total']:.2f} | {gl_ms} | {ratio} | {ours['peak_mib']:.1f} |",
                   flush=True)
+    print("\nPixel history (docs/teaching.md): the 640x480 mirror replay (set-up, four "
+          "draws), ms:\n")
+    traced = time_tracing(args.repeat)
+    print("| traced pixels | " + " | ".join(str(c) if c else "none" for c in traced) + " |")
+    print("|---|" + "---:|" * len(traced))
+    print("| ms per frame | " + " | ".join(f"{ms:.2f}" for ms in traced.values()) + " |")
     import importlib.util
     scipy = importlib.util.find_spec("scipy") is not None
     print("\nFirst frame of a fresh process (512x512, 1,280 triangles), seconds; SciPy is "

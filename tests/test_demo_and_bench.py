@@ -128,3 +128,9 @@ def test_bench_measures_softpipe_and_llvmpipe_on_a_small_scene():
     assert ours["total"] >= max(ours[name] for name in bench.STAGES)
     theirs = bench.time_llvmpipe((64, 48), mesh, repeat=3)
     assert theirs is None or theirs > 0
+
+
+def test_bench_times_the_mirror_replay_with_each_count_of_traced_pixels():
+    traced = bench.time_tracing(repeat=1)
+    assert list(traced) == list(bench.TRACED_PIXELS)
+    assert all(np.isfinite(ms) and ms > 0 for ms in traced.values())
