@@ -602,12 +602,16 @@ def _matrix_argument(m) -> np.ndarray:
 
 
 def _fragment_uniforms(fragment, uniforms: Mapping[str, object]) -> tuple:
-    """The fragment program's uniforms, in its order, as float64 scalars or arrays."""
+    """The fragment program's uniforms, in its order, as float64 scalars or arrays, each
+    of the shape the program declared (if it declared one)."""
     values = []
-    for name in fragment.uniforms:
+    for name, shape in fragment.uniform_shapes.items():
         if name not in uniforms:
             raise ValueError(f"uniforms: fragment program {fragment.name} needs {name!r}")
         value = uniforms[name]
+        if shape is not None and np.shape(value) != shape:
+            raise ValueError(f"uniforms[{name!r}]: fragment program {fragment.name} reads "
+                             f"shape {shape}, got {np.shape(value)}")
         if np.ndim(value) == 0:
             values.append(finite_scalar(f"uniforms[{name!r}]", value))
         else:

@@ -511,6 +511,11 @@ def test_fragment_program_declarations_are_checked():
         @sp.fragment_program(varyings={"color": 17})
         def wide(color):
             return 0.0, 0.0, 0.0, 1.0
+    for shape in ((0,), [3], (3.0,), 3):
+        with pytest.raises(ValueError, match=re.escape("uniforms['tint']")):
+            @sp.fragment_program(varyings={"color": 4}, uniforms={"tint": shape})
+            def shaped(color, tint):
+                return 0.0, 0.0, 0.0, 1.0
 
 
 @pytest.mark.parametrize("position, pattern", [
@@ -559,6 +564,29 @@ def test_fragment_program_uniforms_must_be_given(ctx):
     with pytest.raises(TypeError, match=names("uniforms")):
         ctx.draw(triangle(), program=program, uniforms=[("tint", 1.0)])
     ctx.draw(triangle(), program=program, uniforms={"tint": 0.5})   # and with it, it draws
+    assert tuple(ctx.read_pixels()[4, 4]) == (128, 128, 128, 255)
+
+
+@sp.fragment_program(varyings={"color": 4}, uniforms={"gain": (), "rgb": (3,)})
+def tinted_rgb(color, gain, rgb):
+    """Indexes rgb[2]: compiled code reads it unchecked, so its shape is declared."""
+    return color[0] * rgb[0] * gain, color[1] * rgb[1] * gain, color[2] * rgb[2] * gain, 1.0
+
+
+@pytest.mark.parametrize("uniforms, name", [
+    ({"gain": 1.0, "rgb": np.ones(2)}, "rgb"),                  # would read rgb[2] past it
+    ({"gain": 1.0, "rgb": np.ones((3, 1))}, "rgb"),
+    ({"gain": 1.0, "rgb": 0.5}, "rgb"),
+    ({"gain": np.ones(3), "rgb": np.ones(3)}, "gain"),
+], ids=["short", "2d", "scalar", "array for a scalar"])
+def test_declared_uniform_shapes_are_enforced_before_drawing(ctx, uniforms, name):
+    """A vertex program that checks nothing (as a user's may be) cannot let a uniform of
+    another shape reach the loop: draw refuses it, naming it, and draws nothing."""
+    program = sp.Program(passthrough, tinted_rgb)
+    with pytest.raises(ValueError, match=re.escape(f"uniforms['{name}']")):
+        ctx.draw(triangle(), program=program, uniforms=uniforms)
+    assert np.all(ctx.read_pixels() == 0)
+    ctx.draw(triangle(), program=program, uniforms={"gain": 1.0, "rgb": (0.5, 0.5, 0.5)})
     assert tuple(ctx.read_pixels()[4, 4]) == (128, 128, 128, 255)
 
 

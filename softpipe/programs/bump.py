@@ -70,7 +70,8 @@ def diffuse_specular(n, light, half, ambient, diffuse_color, specular_color, shi
 
 _VARYINGS = {"normalMapTexCoord": 2, "lightDirection": 3}
 _SPECULAR_VARYINGS = {**_VARYINGS, "halfAngle": 3}
-_SPECULAR_UNIFORMS = ("ambient", "diffuseColor", "specularColor", "shininess")
+_SPECULAR_UNIFORMS = {"ambient": (), "diffuseColor": (3,), "specularColor": (3,),
+                      "shininess": ()}
 _DERIVATIVES = ("normalMapTexCoord",)
 
 

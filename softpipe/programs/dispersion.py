@@ -59,7 +59,8 @@ def C7E6f_dispersion(R, TRed, TGreen, TBlue, reflectionFactor, environmentMap):
 
 
 @fragment_program(varyings={"I": 3, "N": 3},
-                  uniforms=("etaRatio", "fresnelBias", "fresnelScale", "fresnelPower"),
+                  uniforms={"etaRatio": (3,), "fresnelBias": (), "fresnelScale": (),
+                            "fresnelPower": ()},
                   textures=("environmentMap",))
 def dispersion_per_fragment(I, N, etaRatio, fresnelBias, fresnelScale, fresnelPower,
                             environmentMap):

@@ -43,12 +43,22 @@ class FragmentProgram:
     kernel : numba dispatcher of the function.
     varyings : dict name -> number of float components, in parameter order.
     uniforms, textures : tuples of names, in parameter order.
+    uniform_shapes : dict name -> the shape ``draw`` requires (``()`` a scalar), or None
+        where the program declared only the name (any finite scalar or array).
     source_hash : changes when the function's source changes (keys the compile cache).
     """
 
     def __init__(self, function: Callable, varyings: Mapping[str, int],
-                 uniforms: tuple[str, ...], textures: tuple[str, ...],
-                 derivatives: tuple[str, ...] = ()):
+                 uniforms: tuple[str, ...] | Mapping[str, tuple[int, ...]],
+                 textures: tuple[str, ...], derivatives: tuple[str, ...] = ()):
+        shapes = (dict(uniforms) if isinstance(uniforms, Mapping)
+                  else dict.fromkeys(uniforms))
+        for name, shape in shapes.items():
+            if shape is not None and not (isinstance(shape, tuple) and all(
+                    isinstance(n, int) and n >= 1 for n in shape)):
+                raise ValueError(f"uniforms[{name!r}]: shape must be a tuple of sizes >= 1 "
+                                 f"(() for a scalar), got {shape!r}")
+        uniforms = tuple(shapes)
         for name, size in varyings.items():
             if not isinstance(size, int) or not 1 <= size <= 16:
                 raise ValueError(f"varyings[{name!r}]: size must be an int in 1..16, got {size!r}")
@@ -70,7 +80,8 @@ class FragmentProgram:
         # would keep a program compiled against old versions of the samplers it calls).
         self.kernel = njit(function)
         self.varyings = dict(varyings)
-        self.uniforms = tuple(uniforms)
+        self.uniforms = uniforms
+        self.uniform_shapes = shapes
         self.textures = tuple(textures)
         self.name = function.__name__
         self.module = function.__module__
@@ -94,8 +105,8 @@ class FragmentProgram:
 
 
 def fragment_program(varyings: Mapping[str, int] | None = None,
-                     uniforms: tuple[str, ...] = (), textures: tuple[str, ...] = (),
-                     derivatives: tuple[str, ...] = ()):
+                     uniforms: tuple[str, ...] | Mapping[str, tuple[int, ...]] = (),
+                     textures: tuple[str, ...] = (), derivatives: tuple[str, ...] = ()):
     """Declare a fragment program, the way a Cg fragment entry point lists its inputs.
 
     >>> @fragment_program(varyings={"color": 4})
@@ -106,9 +117,14 @@ def fragment_program(varyings: Mapping[str, int] | None = None,
     derivatives (GLSL's dFdx, dFdy), as two tuples ``NAME_dx, NAME_dy`` after the
     varyings: exact, from the triangle's plane equations (see
     :mod:`softpipe.pipeline.raster`), for choosing mip levels.
+
+    ``uniforms`` is a tuple of names, or a mapping of names to the shapes the program
+    indexes (``{"etaRatio": (3,), "fresnelPower": ()}``): ``draw`` then refuses any other
+    shape before the loop runs, since compiled code reads ``etaRatio[2]`` unchecked.
     """
     def wrap(function: Callable) -> FragmentProgram:
-        return FragmentProgram(function, varyings or {}, tuple(uniforms), tuple(textures),
+        declared = uniforms if isinstance(uniforms, Mapping) else tuple(uniforms)
+        return FragmentProgram(function, varyings or {}, declared, tuple(textures),
                                tuple(derivatives))
     return wrap
 

@@ -55,7 +55,7 @@ def reflect_per_fragment(i, n):
     return reflect(i, normalize(n))
 
 
-_DECLARATION = dict(uniforms=("reflectivity",), textures=("decalMap", "environmentMap"),
+_DECLARATION = dict(uniforms={"reflectivity": ()}, textures=("decalMap", "environmentMap"),
                     derivatives=("texCoord",))
 
 

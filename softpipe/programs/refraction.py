@@ -37,7 +37,7 @@ from .world_space import world_vertices
 FORMULAS = {"cg": refract, "slide": refract_slide, "small_angle": refract_small_angle}
 
 
-@fragment_program(varyings={"texCoord": 2, "T": 3}, uniforms=("transmittance",),
+@fragment_program(varyings={"texCoord": 2, "T": 3}, uniforms={"transmittance": ()},
                   textures=("decalMap", "environmentMap"), derivatives=("texCoord",))
 def C7E4f_refraction(texCoord, T, texCoord_dx, texCoord_dy, transmittance, decalMap,
                      environmentMap):
