@@ -266,10 +266,13 @@ def _envmap(ctx: sp.Context, frame: Frame) -> None:
     torus has no texture coordinates, so its decal is one colour."""
     _environment_mapped(ctx, frame, _programs(ctx).reflection_program(per_fragment=True),
                         {"reflectivity": 0.8},
-                        {"decalMap": _GOLD, "environmentMap": _courtyard()})
+                        {"decalMap": _gold(), "environmentMap": _courtyard()})
 
 
-_GOLD = checker_decal(1, 1, colors=((0.9, 0.7, 0.2), (0.9, 0.7, 0.2)))
+@lru_cache(maxsize=1)
+def _gold() -> Texture2D:
+    """A one-texel decal: the torus's tint."""
+    return checker_decal(1, 1, colors=((0.9, 0.7, 0.2), (0.9, 0.7, 0.2)))
 
 
 @lru_cache(maxsize=1)
