@@ -26,6 +26,7 @@ import tracemalloc
 import trimesh
 
 import softpipe as sp
+from softpipe.lecture import mirror
 
 SIZES = ((512, 512), (1024, 768))
 SUBDIVISIONS = (3, 5, 7)                  # 1,280, 20,480 and 327,680 triangles
@@ -135,7 +136,6 @@ def time_tracing(repeat: int) -> dict[int, float]:
     the pixels are spread over the image on a grid."""
     import numpy as np
 
-    from softpipe.examples import mirror
 
     def replay(count: int) -> float:
         ctx = sp.Context(640, 480)

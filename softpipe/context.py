@@ -1,5 +1,6 @@
-"""The GL-like state machine: a Context holds the framebuffer and the GL state, and
-``draw`` runs the pipeline stages over a mesh.
+"""The GL-like state machine: a Context holds the GL state and hands each clear, draw
+and read-back to its device (softpipe's pipeline by default), with a frozen snapshot of
+the state the call reads.
 
 Each method mirrors one OpenGL (or GLU) call in snake_case, so the lecture's listings
 translate line for line: ``glStencilFunc(GL_EQUAL, 1, 0xffffffff)`` becomes
@@ -22,23 +23,19 @@ Matrix calls and the matrices they take:
 
 from __future__ import annotations
 
-import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
 from . import constants as gl
 from . import transforms
 from .mesh import as_mesh
-from .pipeline.clip import clip_triangles, guard_band
-from .pipeline.framebuffer import Framebuffer, to_unorm8
-from .pipeline.raster import TILE_SIZE, bin_triangles, fragment_loop
-from .pipeline.setup import SetupState, setup_triangles
-from .pipeline.vertex import run_vertex_stage
+from .pipeline.device import RasterDevice
+from .pipeline.draw import DrawState, draw_state
+from .pipeline.trace import PixelHistory, PixelTrace
 from .programs.fixed_function import FIXED_FUNCTION
 from .programs.program import Program
 from .state import FragmentOps, Lighting, Rasterization
-from .teaching.pixel_history import PixelHistory, PixelTrace, clear_state, draw_state
 from .validation import (
     boolean,
     enum,
@@ -63,23 +60,41 @@ _MATERIAL_VECTORS = (gl.AMBIENT, gl.DIFFUSE, gl.SPECULAR, gl.EMISSION, gl.AMBIEN
 
 
 class Context:
-    """A framebuffer of ``width`` x ``height`` pixels and the GL state that draws into it.
+    """The GL state of a ``width`` x ``height`` framebuffer, and the device that draws.
 
-    ``hdr=True`` makes the colour buffer float32 and keeps fragment colours unclamped
-    (a floating-point colour buffer); the default is GL_RGBA8. The viewport and the
-    scissor box start as the whole framebuffer, as GL's do for a new context.
+    Parameters
+    ----------
+    width, height : int
+        The framebuffer's size in pixels, 1 to :data:`MAX_VIEWPORT`.
+    hdr : bool
+        A float32 colour buffer with unclamped fragment colours (a floating-point
+        colour buffer); the default is GL_RGBA8.
+    device : callable(width, height, hdr) -> device, optional
+        What draws: :class:`softpipe.pipeline.device.RasterDevice` (softpipe's pipeline,
+        the default) or :class:`softpipe.gl.GLDevice` (a real OpenGL). Every state call
+        is the Context's own either way; only clears, draws and reads go to the device.
+
+    The viewport and the scissor box start as the whole framebuffer, as GL's do for a
+    new context.
     """
 
     BUFFER_WRITES = ("clear", "draw")
     """The methods that change the framebuffer's contents; every other call only sets
     state (what a step-through may rely on to skip copying unchanged buffers)."""
 
-    def __init__(self, width: int, height: int, *, hdr: bool = False):
+    def __init__(self, width: int, height: int, *, hdr: bool = False,
+                 device: Callable[[int, int, bool], object] | None = None):
         width = integer("width", width, 1)
         height = integer("height", height, 1)
         if width > MAX_VIEWPORT or height > MAX_VIEWPORT:
             raise ValueError(f"width, height: at most {MAX_VIEWPORT} pixels, got {width}x{height}")
-        self.framebuffer = Framebuffer(width, height, boolean("hdr", hdr))
+        hdr = boolean("hdr", hdr)
+        if device is not None and not callable(device):
+            raise TypeError(f"device: expected a device class or factory "
+                            f"(width, height, hdr) -> device, got {type(device).__name__}")
+        self.width, self.height = width, height
+        self.device = (RasterDevice if device is None else device)(width, height, hdr)
+        """What draws: softpipe's pipeline or the GL one (see the class docstring)."""
         self.ops = FragmentOps(scissor=(0, 0, width, height))
         self.raster = Rasterization(viewport=(0, 0, width, height))
         self.lighting = Lighting()
@@ -88,24 +103,38 @@ class Context:
         self._current_color = np.array([1.0, 1.0, 1.0, 1.0])
         self._stacks = {gl.MODELVIEW: [np.eye(4)], gl.PROJECTION: [np.eye(4)]}
         self._matrix_mode = gl.MODELVIEW
-        self.stage_seconds: dict[str, float] = {}
-        """Wall time of each stage of the last ``draw`` (for ``python -m softpipe.bench``)."""
         self._trace: PixelTrace | None = None
         self._tracing = False
 
     @property
-    def width(self) -> int:
-        return self.framebuffer.width
+    def framebuffer(self):
+        """The device's framebuffer (for softpipe's: NumPy arrays, rows bottom first)."""
+        return self.device.framebuffer
 
     @property
-    def height(self) -> int:
-        return self.framebuffer.height
+    def hdr(self) -> bool:
+        """Whether the colour buffer is floating point."""
+        return self.device.framebuffer.hdr
+
+    @property
+    def stage_seconds(self) -> dict[str, float]:
+        """Wall time of each stage of the last ``draw`` (for ``python -m softpipe.bench``);
+        empty on a device that does not time its stages."""
+        return self.device.stage_seconds
+
+    def finish(self) -> None:
+        """glFinish: wait until the device has drawn everything (for timing)."""
+        self.device.finish()
+
+    def release(self) -> None:
+        """Free what the device holds now (GL objects) instead of at garbage collection."""
+        self.device.release()
 
     # -- clearing -------------------------------------------------------------------
     def clear_color(self, red: float, green: float, blue: float, alpha: float) -> None:
         """glClearColor (values clamped to [0, 1] unless the buffer is HDR)."""
         values = finite_vector("clear_color", (red, green, blue, alpha), 4)
-        if not self.framebuffer.hdr:
+        if not self.hdr:
             values = np.clip(values, 0.0, 1.0)
         self.clear_values["color"] = tuple(values)
 
@@ -127,18 +156,7 @@ class Context:
         if mask & ~all_bits:
             raise ValueError(f"mask: unknown bits {mask & ~all_bits:#x}; use COLOR_BUFFER_BIT, "
                              "DEPTH_BUFFER_BIT and STENCIL_BUFFER_BIT")
-        x0, y0, x1, y1 = self._write_bounds(viewport=False)
-        region = (slice(y0, y1), slice(x0, x1))
-        fb, ops = self.framebuffer, self.ops
-        if mask & gl.COLOR_BUFFER_BIT:
-            fb.clear_color(self.clear_values["color"], ops.color_mask, region)
-        if mask & gl.DEPTH_BUFFER_BIT and ops.depth_mask:
-            fb.clear_depth(self.clear_values["depth"], region)
-        if mask & gl.STENCIL_BUFFER_BIT:
-            fb.clear_stencil(self.clear_values["stencil"], ops.stencil_write_mask, region)
-        if self._tracing:
-            call = self._trace.next_call("clear", clear_state(mask, self.clear_values, ops))
-            self._trace.record_clear(call, fb, region)
+        self.device.clear(mask, dict(self.clear_values), self.draw_state(), self._active_trace)
 
     # -- capabilities ---------------------------------------------------------------
     def enable(self, cap: int) -> None:
@@ -417,77 +435,21 @@ class Context:
         current colour). ``uniforms`` go to the vertex program beside the built-in ones
         (:meth:`builtin_uniforms`); the fragment program gets those it declares, and the
         ``textures`` it declares, by name. ``label`` names the draw in a pixel history.
+        The device runs it (softpipe's pipeline: :func:`softpipe.pipeline.draw.run_draw`).
         """
-        times = {}
-        start = time.perf_counter()
-        program = FIXED_FUNCTION if program is None else program
-        if not isinstance(program, Program):
-            raise TypeError(f"program: expected a softpipe.Program, got {type(program).__name__}")
         if label is not None and not isinstance(label, str):
             raise TypeError(f"label: expected a str, got {type(label).__name__}")
-        mesh = as_mesh(mesh)
-        uniforms = self.draw_uniforms(uniforms)
-        fragment_uniforms = _fragment_uniforms(program.fragment, uniforms)
-        fragment_textures = _fragment_textures(program.fragment, textures)
-        vertices = run_vertex_stage(program.vertex, mesh.attributes(), uniforms, program.fragment)
-        times["vertex"] = time.perf_counter() - start
+        self.device.draw(as_mesh(mesh), FIXED_FUNCTION if program is None else program,
+                         self.draw_uniforms(uniforms), textures, self.draw_state(),
+                         self._active_trace, label)
 
-        start = time.perf_counter()
-        viewport = self.raster.viewport
-        clip_positions = vertices[:, :4]
-        vertices, triangles, source = clip_triangles(vertices, mesh.triangles,
-                                                     guard_band(viewport[2], viewport[3]))
-        times["clip"] = time.perf_counter() - start
+    def draw_state(self) -> DrawState:
+        """The frozen snapshot of the state a clear or draw issued now reads."""
+        return draw_state(self.ops, self.raster, self.width, self.height)
 
-        start = time.perf_counter()
-        raster = self.raster
-        offset = ((raster.polygon_offset_factor, raster.polygon_offset_units)
-                  if raster.polygon_offset_fill else None)
-        setup = setup_triangles(vertices, triangles, SetupState(
-            viewport=viewport, depth_range=raster.depth_range, bounds=self._write_bounds(),
-            cull_face_enabled=raster.cull_face_enabled, cull_face=raster.cull_face,
-            front_face=raster.front_face, polygon_offset=offset))
-        times["setup"] = time.perf_counter() - start
-
-        start = time.perf_counter()
-        if self._tracing:
-            name = "draw" if label is None else f"draw {label}"
-            call = self._trace.next_call(name, draw_state(self.ops, raster, program.fragment.name,
-                                                          len(mesh.triangles)))
-            if len(setup):
-                arrays = self._trace.loop_arrays(setup.bbox)
-                self._rasterize(setup, program, fragment_uniforms, fragment_textures, arrays)
-                self._trace.record_draw(call, *arrays[1:], source[setup.primitive],
-                                        clip_positions, mesh.triangles, viewport)
-        elif len(setup):
-            self._rasterize(setup, program, fragment_uniforms, fragment_textures)
-        times["raster"] = time.perf_counter() - start
-        self.stage_seconds = times
-
-    def _rasterize(self, setup, program: Program, uniforms: tuple, textures: tuple,
-                   trace: tuple = ()) -> None:
-        """Run the fragment loop; ``trace``, the arrays of :meth:`PixelTrace.loop_arrays`,
-        selects its traced variant."""
-        fb, ops = self.framebuffer, self.ops
-        depth = fb.ensure_depth() if ops.depth_test else _NO_DEPTH
-        stencil = fb.ensure_stencil() if ops.stencil_test else _NO_STENCIL
-        loop = fragment_loop(program.fragment, depth_test=ops.depth_test,
-                             depth_write=ops.depth_mask, stencil_test=ops.stencil_test,
-                             blend=ops.blend, color_mask=ops.color_mask, hdr=fb.hdr,
-                             trace=bool(trace))
-        tiles_x = -(-fb.width // TILE_SIZE)
-        tiles_y = -(-fb.height // TILE_SIZE)
-        tile_start, tile_tris = bin_triangles(setup.bbox, TILE_SIZE, tiles_x, tiles_y)
-        op_values = np.array([
-            ops.depth_func, ops.stencil_func, ops.stencil_ref, ops.stencil_value_mask,
-            ops.stencil_fail, ops.stencil_depth_fail, ops.stencil_depth_pass,
-            ops.stencil_write_mask, ops.blend_src_rgb, ops.blend_dst_rgb,
-            ops.blend_src_alpha, ops.blend_dst_alpha, *ops.color_mask], dtype=np.int64)
-        loop(tiles_x, TILE_SIZE, tile_start, tile_tris, setup.corners, setup.edges, setup.bias,
-             setup.bbox, setup.plane, setup.depth_offset, setup.depth, setup.inv_w,
-             setup.varyings, fb.color, depth, stencil,
-             op_values, np.array(ops.blend_color, dtype=np.float64), uniforms, textures,
-             *trace)
+    @property
+    def _active_trace(self) -> PixelTrace | None:
+        return self._trace if self._tracing else None
 
     def draw_uniforms(self, uniforms: Mapping[str, object] | None = None) -> dict[str, object]:
         """What a draw's vertex program receives: :meth:`builtin_uniforms` updated by
@@ -500,21 +462,6 @@ class Context:
             merged.update(uniforms)
         return merged
 
-    def _write_bounds(self, viewport: bool = True) -> tuple[int, int, int, int]:
-        """x0, y0, x1, y1 (exclusive) of the pixels a draw (or, without the viewport,
-        a clear) may touch: framebuffer & viewport & scissor box if enabled."""
-        x0, y0, x1, y1 = 0, 0, self.width, self.height
-        boxes = []
-        if viewport:
-            boxes.append(self.raster.viewport)
-        if self.ops.scissor_test:
-            boxes.append(self.ops.scissor)
-        for bx, by, bw, bh in boxes:
-            x0, y0 = max(x0, bx), max(y0, by)
-            x1, y1 = min(x1, bx + bw), min(y1, by + bh)
-        x0, y0 = min(x0, self.width), min(y0, self.height)    # a box beyond the buffer
-        return x0, y0, max(x0, x1), max(y0, y1)
-
     # -- pixel history --------------------------------------------------------------
     def trace_pixels(self, pixels: Iterable[tuple[int, int]]) -> None:
         """Start recording the history of these pixels, (x, y) pairs in GL window
@@ -522,8 +469,16 @@ class Context:
         pixel (x, y) at row ``height - 1 - y``). Every later clear and draw adds its
         events until :meth:`end_trace`; a new call starts a new trace. Draws while
         tracing run a traced variant of the fragment loop (compiled on first use);
-        untraced draws are not slowed. See docs/teaching.md."""
-        self._trace = PixelTrace(pixels, self.width, self.height, self.framebuffer.hdr)
+        untraced draws are not slowed. See docs/teaching.md.
+
+        A device that keeps no fragment record (the GL device: ``device.can_trace`` is
+        False) refuses with NotImplementedError."""
+        if not self.device.can_trace:
+            raise NotImplementedError(
+                f"trace_pixels: the {type(self.device).__name__} keeps no per-fragment record "
+                "to build a pixel history from (device.can_trace is False); trace the same "
+                "calls on a softpipe Context")
+        self._trace = PixelTrace(pixels, self.width, self.height, self.hdr)
         self._tracing = True
 
     def end_trace(self) -> None:
@@ -544,30 +499,19 @@ class Context:
         """The colour buffer as an image: (H, W, 4) uint8, **top row first** (glReadPixels
         returns the bottom row first; this is that array flipped). HDR values are clamped
         and rounded."""
-        color = self.framebuffer.color
-        if self.framebuffer.hdr:
-            color = to_unorm8(color)
-        return np.ascontiguousarray(color[::-1])
+        return self.device.read_color()
 
     def read_pixels_float(self) -> np.ndarray:
         """(H, W, 4) float32, top row first: unorm8 values / 255, or the HDR values."""
-        color = self.framebuffer.color
-        color = color if self.framebuffer.hdr else color.astype(np.float32) / 255.0
-        return np.ascontiguousarray(color[::-1])
+        return self.device.read_color_float()
 
     def read_depth(self) -> np.ndarray:
         """(H, W) float32 window depth, top row first (all 1.0 if never allocated)."""
-        depth = self.framebuffer.depth
-        if depth is None:
-            return np.ones((self.height, self.width), dtype=np.float32)
-        return np.ascontiguousarray(depth[::-1])
+        return self.device.read_depth()
 
     def read_stencil(self) -> np.ndarray:
         """(H, W) uint8 stencil, top row first (all 0 if never allocated)."""
-        stencil = self.framebuffer.stencil
-        if stencil is None:
-            return np.zeros((self.height, self.width), dtype=np.uint8)
-        return np.ascontiguousarray(stencil[::-1])
+        return self.device.read_stencil()
 
     def save_png(self, path, alpha: bool = False) -> None:
         """Write the colour buffer as a PNG through imageio, top row first: RGB, or RGBA
@@ -576,11 +520,6 @@ class Context:
         import imageio.v3 as iio
         pixels = self.read_pixels()
         iio.imwrite(path, pixels if alpha else pixels[..., :3])
-
-
-_NO_DEPTH = np.ones((1, 1), dtype=np.float32)
-_NO_STENCIL = np.zeros((1, 1), dtype=np.uint8)
-"""Stand-ins the loop receives for buffers that do not exist; it never touches them."""
 
 
 def _matrix_argument(m) -> np.ndarray:
@@ -599,46 +538,3 @@ def _matrix_argument(m) -> np.ndarray:
     if not np.all(np.isfinite(matrix)):
         raise ValueError("m: must be finite")
     return matrix
-
-
-def _fragment_uniforms(fragment, uniforms: Mapping[str, object]) -> tuple:
-    """The fragment program's uniforms, in its order, as float64 scalars or arrays, each
-    of the shape the program declared (if it declared one)."""
-    values = []
-    for name, shape in fragment.uniform_shapes.items():
-        if name not in uniforms:
-            raise ValueError(f"uniforms: fragment program {fragment.name} needs {name!r}")
-        value = uniforms[name]
-        if shape is not None and np.shape(value) != shape:
-            raise ValueError(f"uniforms[{name!r}]: fragment program {fragment.name} reads "
-                             f"shape {shape}, got {np.shape(value)}")
-        if np.ndim(value) == 0:
-            values.append(finite_scalar(f"uniforms[{name!r}]", value))
-        else:
-            array = np.ascontiguousarray(value, dtype=np.float64)
-            if not np.all(np.isfinite(array)):
-                raise ValueError(f"uniforms[{name!r}]: must be finite")
-            values.append(array)
-    return tuple(values)
-
-
-def _fragment_textures(fragment, textures) -> tuple:
-    """The fragment program's textures, in its order, as the sampler tuples of
-    :class:`softpipe.textures.Texture2D` / :class:`~softpipe.textures.CubeMap` objects
-    (views of their one store: nothing is copied per draw). Those objects validated
-    their texels when made, so nothing unchecked reaches Numba."""
-    from .textures.texture import Sampled
-
-    textures = {} if textures is None else textures
-    if not isinstance(textures, Mapping):
-        raise TypeError(f"textures: expected a mapping of names to textures, "
-                        f"got {type(textures).__name__}")
-    values = []
-    for name in fragment.textures:
-        if name not in textures:
-            raise ValueError(f"textures: fragment program {fragment.name} needs {name!r}")
-        if not isinstance(textures[name], Sampled):
-            raise TypeError(f"textures[{name!r}]: expected a softpipe.textures.Texture2D "
-                            f"or CubeMap, got {type(textures[name]).__name__}")
-        values.append(textures[name].sampler())
-    return tuple(values)

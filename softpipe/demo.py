@@ -6,8 +6,8 @@
     python -m softpipe.demo mirror --mesh bunny.ply     # any mesh trimesh loads
 
 A demo is one function ``draw(ctx, frame)`` registered with ``@demo(name, description)``:
-it draws one frame of its scene into ``ctx`` (a softpipe Context, or the GL twin's
-GLContext), with ``frame.model`` (the loaded ``--mesh``, or None for its own model) at
+it draws one frame of its scene into ``ctx`` (a Context on any device: softpipe's, or
+the GL device), with ``frame.model`` (the loaded ``--mesh``, or None for its own model) at
 the animation time ``frame.phase`` in [0, 1). See docs/demos.md.
 """
 
@@ -24,6 +24,8 @@ import numpy as np
 import trimesh
 
 import softpipe as sp
+from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size
+from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
 from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
 from softpipe.textures import (
@@ -33,8 +35,6 @@ from softpipe.textures import (
     cube_to_latlong,
     cube_to_sphere_map,
     normalization_cube_map,
-    procedural_environment,
-    render_cube_map,
 )
 from softpipe.textures.normal_maps import normal_map_from_height
 from softpipe.transforms import rotation
@@ -158,23 +158,21 @@ def _torus() -> sp.Mesh:
                                              major_sections=96, minor_sections=48))
 
 
-@demo("mirror", "the lecture's stencil-buffer planar mirror (examples/mirror.py); turns")
+@demo("mirror", "the lecture's stencil-buffer planar mirror (softpipe/lecture/mirror.py); turns")
 def _mirror(ctx: sp.Context, frame: Frame) -> None:
     """The planar-mirror replay (LECTURE.md 3a), the figure turning about its axis."""
-    from softpipe.examples import mirror
     figure = mirror.ninja_mesh() if frame.model is None else place(frame.model, 1.6,
                                                                    bottom=0.05)
     mirror.set_up_view(ctx)
     mirror.mirror(ctx, model=turned(figure, 360.0 * frame.phase))
 
 
-@demo("shadow", "the projected shadow (examples/shadow.py): left the listing's order, "
+@demo("shadow", "the projected shadow (softpipe/lecture/shadow.py): left the listing's order, "
       "right the text's, stencil-clipped; the light circles", size=(960, 400))
 def _shadow(ctx: sp.Context, frame: Frame) -> None:
     """The projected-shadow replay (LECTURE.md 4) side by side: the listing's RenderScene,
     whose shadow paints over the jet, and the text's order with the shadow clipped to
     the ground and darkening once; the light circles the vertical axis."""
-    from softpipe.examples import shadow
     jet = None if frame.model is None else place(frame.model, 90.0,
                                                  centre=(0.0, shadow.JET_HEIGHT, 0.0))
     light = rotation(360.0 * frame.phase, 0.0, 1.0, 0.0) @ shadow.LIGHT_POSITION
@@ -198,17 +196,7 @@ screen, so the listing's order paints it over the jet's wing and body."""
 
 
 
-# -- the lecture's programs (softpipe.programs; in the GL twin their GLSL twins) ---------
-
-def _programs(ctx: sp.Context):
-    """softpipe.programs, or softpipe.gl.lecture (the same factories returning the GLSL
-    twins) when ``ctx`` is the GL twin, so one demo function draws in both."""
-    from softpipe.gl import GLContext
-    if isinstance(ctx, GLContext):
-        from softpipe.gl import lecture
-        return lecture
-    return sp.programs
-
+# -- the lecture's programs (softpipe.programs, each with its GLSL half for the GL device) -
 
 @lru_cache(maxsize=1)
 def _courtyard() -> CubeMap:
@@ -264,7 +252,7 @@ def _environment_mapped(ctx: sp.Context, frame: Frame, program, uniforms: dict,
 def _envmap(ctx: sp.Context, frame: Frame) -> None:
     """A gold-tinted mirror torus: lerp(decal, texCUBE(env, R), 0.8) (LECTURE.md 1b); the
     torus has no texture coordinates, so its decal is one colour."""
-    _environment_mapped(ctx, frame, _programs(ctx).reflection_program(per_fragment=True),
+    _environment_mapped(ctx, frame, sp.programs.reflection_program(per_fragment=True),
                         {"reflectivity": 0.8},
                         {"decalMap": _gold(), "environmentMap": _courtyard()})
 
@@ -291,7 +279,7 @@ def _latlong(ctx: sp.Context, frame: Frame) -> None:
                               (left, ctx.width - left, {"per_fragment": True})):
         ctx.viewport(x, 0, width, ctx.height)
         ctx.scissor(x, 0, width, ctx.height)
-        _environment_mapped(ctx, frame, _programs(ctx).reflection_program("latlong", **variant),
+        _environment_mapped(ctx, frame, sp.programs.reflection_program("latlong", **variant),
                             {"reflectivity": 1.0},
                             {"decalMap": checker_decal(8, 2), "environmentMap": _latlong_map()},
                             default=_coarse_ball, aspect=width / ctx.height)
@@ -307,7 +295,7 @@ def _spheremap(ctx: sp.Context, frame: Frame) -> None:
     eye = _environment_view(ctx, frame)
     basis = ctx.get_matrix(sp.MODELVIEW)[:3, :3]
     sphere_map = cube_to_sphere_map(_courtyard(), 256, basis=basis)
-    ctx.draw(_model(frame, _ball), _programs(ctx).reflection_program("spheremap",
+    ctx.draw(_model(frame, _ball), sp.programs.reflection_program("spheremap",
                                                                      per_fragment=True),
              uniforms={"modelToWorld": np.eye(4), "eyePositionW": eye, "reflectivity": 1.0,
                        "sphereMapBasis": basis},
@@ -318,7 +306,7 @@ def _spheremap(ctx: sp.Context, frame: Frame) -> None:
       "eta 1/1.5); the camera circles")
 def _refraction(ctx: sp.Context, frame: Frame) -> None:
     """lerp(decal, texCUBE(env, refract(I, N, 1/1.5)), 0.9) (LECTURE.md 3b)."""
-    _environment_mapped(ctx, frame, _programs(ctx).refraction_program("cg"),
+    _environment_mapped(ctx, frame, sp.programs.refraction_program("cg"),
                         {"etaRatio": 1.0 / 1.5, "transmittance": 0.9},
                         {"decalMap": checker_decal(64, 8), "environmentMap": _courtyard()},
                         default=_ball)
@@ -333,7 +321,7 @@ exaggerated about ten times over real glass so the fringes show."""
       "fragment); the camera circles")
 def _dispersion(ctx: sp.Context, frame: Frame) -> None:
     """lerp(refracted (one lookup per channel), reflected, empirical Fresnel) (3c)."""
-    _environment_mapped(ctx, frame, _programs(ctx).dispersion_program(per_fragment=True),
+    _environment_mapped(ctx, frame, sp.programs.dispersion_program(per_fragment=True),
                         {"etaRatio": np.array(DISPERSION_ETAS), "fresnelBias": 0.05,
                          "fresnelScale": 0.95, "fresnelPower": 3.0},
                         {"environmentMap": _courtyard()}, default=_ball)
@@ -362,7 +350,7 @@ def _bump(ctx: sp.Context, frame: Frame) -> None:
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     ctx.enable(sp.DEPTH_TEST)
     look(ctx, eye, (0.0, 0.0, 0.0), 45.0, 20.0)
-    ctx.draw(wall(1.0), _programs(ctx).bump_program("cube", specular=True),
+    ctx.draw(wall(1.0), sp.programs.bump_program("cube", specular=True),
              uniforms={"lightPosition": light, "eyePosition": eye, "ambient": 0.1,
                        "diffuseColor": np.array([0.75, 0.35, 0.25]),
                        "specularColor": np.array([0.4, 0.4, 0.35]), "shininess": 24.0},
@@ -380,43 +368,6 @@ def _light_marker() -> sp.Mesh:
 
 
 # -- the command line -------------------------------------------------------------------
-
-MAX_FRAMES = 360
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    """``WIDTHxHEIGHT`` as (width, height), for argparse (``type=parse_size``)."""
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, got {text!r}") from None
-    if not (0 < width <= 16384 and 0 < height <= 16384):
-        raise argparse.ArgumentTypeError(f"sizes must lie in 1..16384, got {text!r}")
-    return width, height
-
-
-def parse_frames(text: str) -> int:
-    """A frame count in 1..MAX_FRAMES, for argparse."""
-    try:
-        frames = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number of frames, got {text!r}") \
-            from None
-    if not 1 <= frames <= MAX_FRAMES:
-        raise argparse.ArgumentTypeError(f"frames must lie in 1..{MAX_FRAMES}, got {frames}")
-    return frames
-
-
-def load_model(path: Path) -> trimesh.Trimesh:
-    """The mesh in ``path`` (any format trimesh loads); ValueError if there is none."""
-    try:
-        model = trimesh.load(path, force="mesh")
-    except Exception as error:  # trimesh raises many kinds
-        raise ValueError(f"cannot load --mesh {path}: {error}") from None
-    if not isinstance(model, trimesh.Trimesh) or len(model.faces) == 0:
-        raise ValueError(f"cannot load --mesh {path}: it holds no triangles")
-    return model
-
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m softpipe.demo", description=__doc__,

@@ -25,7 +25,7 @@ def run(package_root: Path, cache: Path, **env) -> str:
 
 
 def test_a_changed_callee_in_another_file_is_not_served_stale(tmp_path):
-    """unit_direction (textures/sampling.py) calls cg.normalize (programs/cg.py): after
+    """unit_direction (textures/sampling.py) calls cg.normalize (softpipe/cg.py): after
     normalize changes, a second process must run the new normalize, not load the
     machine code compiled against the old one."""
     copy = tmp_path / "tree"
@@ -33,7 +33,7 @@ def test_a_changed_callee_in_another_file_is_not_served_stale(tmp_path):
                     ignore=shutil.ignore_patterns("__pycache__", "examples"))
     cache = tmp_path / "cache"
     assert run(copy, cache) == "[0.6, 0.0, 0.8]"
-    cg = copy / "softpipe" / "programs" / "cg.py"
+    cg = copy / "softpipe" / "cg.py"
     cg.write_text(cg.read_text().replace("return (x * inv, y * inv, z * inv)",
                                          "return (x * inv, y * inv, -z * inv)"))
     assert run(copy, cache) == "[0.6, 0.0, -0.8]"

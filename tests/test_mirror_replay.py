@@ -1,11 +1,11 @@
-"""The planar-mirror replay (examples/mirror.py) against an independent composition and
+"""The planar-mirror replay (softpipe/lecture/mirror.py) against an independent composition and
 against the same calls drawn by llvmpipe."""
 
 import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe.examples import mirror
+from softpipe.lecture import mirror
 from softpipe.pipeline.fragment_ops import to_unorm8
 from softpipe.transforms import planar_reflection
 

@@ -1,4 +1,4 @@
-"""The projected shadow cached in a texture (examples/shadow.py, ShadowTexture): rendered
+"""The projected shadow cached in a texture (softpipe/lecture/shadow.py, ShadowTexture): rendered
 again only when the light, the jet or the ground moves, and equal to the shadow drawn
 every frame up to the texture's resolution."""
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe.examples import shadow
+from softpipe.lecture import shadow
 
 SIZE = (320, 240)
 

@@ -1,4 +1,4 @@
-"""The projected-shadow replay (examples/shadow.py): the listing's order against the
+"""The projected-shadow replay (softpipe/lecture/shadow.py): the listing's order against the
 text's, the stencil-clipped once-per-pixel shadow, the footprint against segment-mesh
 intersection, a light sweep through the occluder's height, and llvmpipe."""
 
@@ -9,7 +9,7 @@ import pytest
 
 import softpipe as sp
 from softpipe import transforms
-from softpipe.examples import shadow
+from softpipe.lecture import shadow
 
 SIZE = (200, 150)
 SHADOW_BLACK = np.array([0, 0, 0, 128])          # SHADOW_RGBA through the 8-bit buffer

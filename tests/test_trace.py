@@ -1,22 +1,16 @@
 """Pixel history (Context.trace_pixels / pixel_history) on the planar-mirror replay and
 on small scenes: which fragments are listed, with what test outcomes and colours."""
 
-import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import softpipe as sp
+from softpipe.lecture import mirror
 from softpipe.pipeline.clip import clip_triangles
 from softpipe.pipeline.fragment_ops import to_unorm8
 from softpipe.teaching import ClearEvent, FragmentEvent
 from softpipe.transforms import planar_reflection
-
-spec = importlib.util.spec_from_file_location(
-    "mirror_replay", Path(__file__).parents[1] / "examples" / "mirror.py")
-mirror = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(mirror)
 
 SIZE = (160, 120)
 FLOOR_STENCIL, REFLECTED, BLENDED_FLOOR, OBJECT = 1, 2, 3, 4

@@ -1,14 +1,13 @@
 """Step-through recordings (softpipe.teaching.Recorder) of the planar-mirror listing, and
 the pictures of their buffers."""
 
-import importlib.util
-from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
 import pytest
 
 import softpipe as sp
+from softpipe.lecture import mirror
 from softpipe.teaching import (
     Recorder,
     depth_image,
@@ -17,11 +16,6 @@ from softpipe.teaching import (
     stencil_image,
 )
 from softpipe.teaching.buffer_images import STENCIL_PALETTE
-
-spec = importlib.util.spec_from_file_location(
-    "mirror_replay", Path(__file__).parents[1] / "examples" / "mirror.py")
-mirror = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(mirror)
 
 SIZE = (96, 72)
 

@@ -1,22 +1,24 @@
-"""The GL twin: softpipe's API drawn by a real OpenGL (Mesa llvmpipe through EGL).
+"""The GL device: softpipe's API drawn by a real OpenGL (Mesa llvmpipe through EGL).
 
     import softpipe as sp
-    from softpipe.gl import GLContext
-    ref, gl = sp.Context(256, 256), GLContext(256, 256)
+    from softpipe.gl import GLDevice
+    ref, gl = sp.Context(256, 256), sp.Context(256, 256, device=GLDevice)
     for ctx in (ref, gl):
         ctx.enable(sp.DEPTH_TEST)
         ctx.draw(mesh)
     difference = ref.read_pixels().astype(int) - gl.read_pixels()
 
-:class:`GLContext` has the methods of :class:`softpipe.Context` (it is one); ``draw``
-takes ``program=None`` (fixed function, in GLSL) or a :class:`GLSLProgram`. Needs the
-``gl`` extra (moderngl) and an EGL driver; :func:`available` says whether there is one.
-:mod:`softpipe.gl.lecture` has the lecture's Cg programs in GLSL (docs/glsl.md).
+A Context on the :class:`GLDevice` takes every call a softpipe Context takes (it is
+one; :class:`GLContext` is the shorthand ``GLContext(w, h)``); ``draw`` takes
+``program=None`` (fixed function, in GLSL), a :class:`softpipe.Program` with a GLSL half
+(the lecture's programs carry theirs) or a bare :class:`GLSLProgram`. Needs the ``gl``
+extra (moderngl) and an EGL driver; :func:`available` says whether there is one.
+:mod:`softpipe.gl.lecture` gives the lecture's programs' GLSL alone (docs/glsl.md).
 """
 
+from ..programs.glsl import GLSLProgram
 from . import lecture
-from .context import GLContext
-from .device import GLUnavailableError, available
-from .program import GLSLProgram
+from .device import GLContext, GLDevice
+from .shared import GLUnavailableError, available
 
-__all__ = ["GLContext", "GLSLProgram", "GLUnavailableError", "available", "lecture"]
+__all__ = ["GLContext", "GLDevice", "GLSLProgram", "GLUnavailableError", "available", "lecture"]

@@ -19,8 +19,8 @@ from dataclasses import fields
 
 import numpy as np
 
+from ..programs.glsl import GLSLProgram
 from ..state import Light, Lighting, Material
-from .program import GLSLProgram
 
 FIXED_FUNCTION_VERTEX = """#version 330 core
 const int MAX_LIGHTS = 8;

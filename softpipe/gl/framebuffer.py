@@ -5,8 +5,8 @@
   softpipe's (GL_DEPTH_COMPONENT32F) and 8 stencil bits.
 
 moderngl cannot attach a stencil buffer, hence raw GL. GL leaves new renderbuffers
-undefined: GLContext clears them. Reads return GL's rows, bottom row first;
-:class:`softpipe.gl.GLContext` flips them.
+undefined: the GL device clears them. Reads return GL's rows, bottom row first;
+:class:`softpipe.gl.GLDevice` flips them.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import weakref
 import numpy as np
 
 from . import calls
-from .device import Device
+from .shared import SharedContext
 
 
 class GLFramebuffer:
@@ -28,7 +28,7 @@ class GLFramebuffer:
     (also done when this object is garbage collected).
     """
 
-    def __init__(self, device: Device, width: int, height: int, hdr: bool):
+    def __init__(self, device: SharedContext, width: int, height: int, hdr: bool):
         self.width, self.height, self.hdr = width, height, hdr
         self._device = device
         with device.current() as g:
@@ -78,7 +78,7 @@ class GLFramebuffer:
         self._finalizer()
 
 
-def _delete(device: Device, fbo: int, renderbuffers) -> None:
+def _delete(device: SharedContext, fbo: int, renderbuffers) -> None:
     with device.current() as g:
         g.glDeleteFramebuffers(1, ctypes.byref(ctypes.c_uint(fbo)))
         g.glDeleteRenderbuffers(2, renderbuffers)

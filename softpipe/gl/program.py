@@ -1,9 +1,9 @@
-"""GLSL programs for the twin, and how attributes and uniforms reach them by name.
+"""How attributes and uniforms reach a GLSL program by name on the GL device.
 
-A :class:`GLSLProgram` is the GL twin of a :class:`softpipe.Program`: a GLSL 330 core
-vertex and fragment shader. Its vertex shader reads the mesh attributes under the names
-``Mesh.attributes`` gives them (``position`` vec4, ``normal`` vec3, ``texcoord`` vec2,
-``color`` vec4); its uniforms are set by name from the built-in ones
+A :class:`~softpipe.programs.glsl.GLSLProgram` is a GLSL 330 core vertex and fragment
+shader (a :class:`softpipe.Program`'s ``glsl`` half). Its vertex shader reads the mesh
+attributes under the names ``Mesh.attributes`` gives them (``position`` vec4, ``normal``
+vec3, ``texcoord`` vec2, ``color`` vec4); its uniforms are set by name from the built-in ones
 (``Context.builtin_uniforms``: modelView, projection, modelViewProj, normalMatrix,
 color; and the lighting state as :func:`softpipe.gl.fixed_function.lighting_uniforms`
 names it) and those given to ``draw``. A matrix is given as a math matrix (row i,
@@ -14,26 +14,14 @@ column j), sent to GL column-major, or as a flat sequence already in column-majo
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
+
+from ..programs.glsl import GLSLProgram
 
 _SCALAR_TYPES = {"f": np.float32, "i": np.int32, "u": np.uint32, "d": np.float64}
 _INT, _BOOL = 0x1404, 0x8B56
 """GL_INT and GL_BOOL: the other one-int uniforms are samplers and images (textures)."""
-
-
-@dataclass(frozen=True)
-class GLSLProgram:
-    """A GLSL 330 core vertex shader and fragment shader, drawn by ``GLContext.draw``."""
-
-    vertex_source: str
-    fragment_source: str
-
-    def __post_init__(self):
-        for name in ("vertex_source", "fragment_source"):
-            if not isinstance(getattr(self, name), str) or not getattr(self, name).strip():
-                raise TypeError(f"{name}: expected GLSL source text")
 
 
 def set_uniforms(program, values: Mapping[str, object]) -> None:
@@ -86,3 +74,6 @@ def vertex_buffers(ctx, program, attributes: Mapping[str, np.ndarray]) -> list:
         data = np.ascontiguousarray(attributes[name], dtype=np.float32)
         content.append((ctx.buffer(data.tobytes()), f"{data.shape[1]}f", name))
     return content
+
+
+__all__ = ["GLSLProgram", "set_uniforms", "vertex_buffers"]

@@ -18,10 +18,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .. import constants as gl
+
+if TYPE_CHECKING:
+    from .draw import DrawState
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
@@ -65,26 +69,24 @@ class SetupTriangles:
         return len(self.bbox)
 
 
-@dataclass(frozen=True)
-class SetupState:
-    viewport: tuple[int, int, int, int]
-    depth_range: tuple[float, float]
-    bounds: tuple[int, int, int, int]
-    """Pixels that may be written: viewport & framebuffer & scissor, x0, y0, x1, y1 exclusive."""
-    cull_face_enabled: bool
-    cull_face: int
-    front_face: int
-    polygon_offset: tuple[float, float] | None
-
-
 def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
-                    state: SetupState) -> SetupTriangles:
+                    state: DrawState) -> SetupTriangles:
     """Window-space setup of clipped triangles (see the module docstring for the steps).
+
+    Parameters
+    ----------
+    vertices : (N, 4 + K) float64
+        Clip positions (w > 0 after clipping) and K varying components per vertex.
+    triangles : (T, 3) int64
+        Vertex indices of the clipped triangles.
+    state : DrawState
+        The draw's viewport, depth range, culling, polygon offset and write bounds.
 
     Window coordinates, depth and 1/w are computed once per vertex; per-triangle arrays
     are built only for the triangles that survive culling and have a pixel centre.
     """
-    vx, vy, vw, vh = state.viewport
+    raster = state.raster
+    vx, vy, vw, vh = raster.viewport
     inv_w = 1.0 / vertices[:, 3]                                   # w > 0 after clipping
     wx = (vertices[:, 0] * inv_w + 1.0) * (vw / 2.0) + vx
     wy = (vertices[:, 1] * inv_w + 1.0) * (vh / 2.0) + vy
@@ -95,12 +97,12 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
     x0, x1, x2 = fx[i0], fx[i1], fx[i2]
     y0, y1, y2 = fy[i0], fy[i1], fy[i2]
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
-    front = area > 0 if state.front_face == gl.CCW else area < 0
+    front = area > 0 if raster.front_face == gl.CCW else area < 0
     keep = area != 0
-    if state.cull_face_enabled:
-        if state.cull_face in (gl.FRONT, gl.FRONT_AND_BACK):
+    if raster.cull_face_enabled:
+        if raster.cull_face in (gl.FRONT, gl.FRONT_AND_BACK):
             keep &= ~front
-        if state.cull_face in (gl.BACK, gl.FRONT_AND_BACK):
+        if raster.cull_face in (gl.BACK, gl.FRONT_AND_BACK):
             keep &= front
 
     half = SUBPIXEL // 2
@@ -131,12 +133,13 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
         owned[:, k] = (dy < 0) | ((dy == 0) & (dx > 0))           # left or bottom edge
 
     plane = interpolation_planes(wx[corners], wy[corners], cx, cy, area)
-    near, far = state.depth_range
+    near, far = raster.depth_range
     depth = ((far - near) * vertices[:, 2] * inv_w + (near + far)) / 2.0
-    if state.polygon_offset is None:
-        offset = np.zeros(len(kept))
+    if raster.polygon_offset_fill:
+        offset = polygon_offset(plane, depth[corners], raster.polygon_offset_factor,
+                                raster.polygon_offset_units)
     else:
-        offset = polygon_offset(plane, depth[corners], *state.polygon_offset)
+        offset = np.zeros(len(kept))
 
     return SetupTriangles(
         corners=corners, edges=edges, bias=(~owned).astype(np.int64), bbox=bbox,

@@ -21,7 +21,7 @@ are clamped to 0 by the unorm8 framebuffer. :func:`bump_program` makes the varia
   ``eyePosition`` (object space), normalized again per fragment like L.
 
 Normal maps come from :mod:`softpipe.textures.normal_maps`; a static diffuse result can
-be baked once with :func:`softpipe.programs.baking.bake`.
+be baked once with :func:`softpipe.lecture.bake`.
 """
 
 from __future__ import annotations
@@ -32,9 +32,10 @@ from functools import partial
 import numpy as np
 from numba import njit
 
+from ..cg import dot, normalize, per_vertex
 from ..textures.sampling import texture_2d, texture_cube
 from . import uniforms as read
-from .cg import dot, normalize, per_vertex
+from .glsl import shaders
 from .program import Program, VertexOutput, fragment_program
 
 NORMALIZATIONS = ("cube", "exact")
@@ -144,10 +145,71 @@ _FRAGMENT_PROGRAMS = {("cube", False): C8E2f_bumpSurf, ("exact", False): bump_su
                       ("cube", True): bump_specular, ("exact", True): bump_specular_exact}
 
 
+# -- the GLSL twin (softpipe.programs.glsl) ----------------------------------
+
+_GLSL_VARYINGS = """
+VARYING vec2 normalMapTexCoord;
+VARYING vec3 lightDirection;
+#ifdef SPECULAR
+VARYING vec3 halfAngle;
+#endif
+"""
+
+_GLSL_VERTEX = """
+in vec4 position;
+in vec2 texcoord;
+uniform mat4 modelViewProj;
+uniform vec3 lightPosition;                           // object space
+#ifdef SPECULAR
+uniform vec3 eyePosition;                             // object space
+#endif
+void main() {                                         // C8E1v_bumpWall
+    gl_Position = modelViewProj * position;
+    normalMapTexCoord = texcoord;
+    lightDirection = lightPosition - position.xyz;
+#ifdef SPECULAR
+    halfAngle = normalize(normalize(lightDirection) + normalize(eyePosition - position.xyz));
+#endif
+}
+"""
+
+_GLSL_FRAGMENT = """
+uniform sampler2D normalMap;
+out vec4 fragColor;
+vec3 expand(vec3 v) { return (v - 0.5) * 2.0; }
+#ifdef NORMALIZE_CUBE
+uniform samplerCube normalizeCube;
+vec3 unitVector(vec3 v) { return expand(textureLod(normalizeCube, v, 0.0).xyz); }
+#else
+vec3 unitVector(vec3 v) { return normalize(v); }
+#endif
+#ifdef SPECULAR
+uniform float ambient;
+uniform vec3 diffuseColor;
+uniform vec3 specularColor;
+uniform float shininess;
+#endif
+void main() {                                         // C8E2f_bumpSurf
+    vec3 normal = expand(texture(normalMap, normalMapTexCoord).xyz);
+    vec3 light = unitVector(lightDirection);
+#ifdef SPECULAR
+    float diffuse = max(dot(normal, light), 0.0);
+    float specular = diffuse > 0.0 ? pow(max(dot(normal, unitVector(halfAngle)), 0.0),
+                                         shininess) : 0.0;
+    fragColor = vec4(diffuseColor * (ambient + diffuse) + specularColor * specular, 1.0);
+#else
+    fragColor = vec4(dot(normal, light));
+#endif
+}
+"""
+
+
 def bump_program(normalize: str = "cube", specular: bool = False) -> Program:
     """C8E1v/C8E2f with the light vector normalized by ``normalize`` ("cube" or "exact"),
     diffuse only (Cg) or with ``specular`` (module docstring)."""
     if normalize not in NORMALIZATIONS:
         raise ValueError(f"normalize: expected one of {NORMALIZATIONS}, got {normalize!r}")
+    defines = ("NORMALIZE_CUBE",) * (normalize == "cube") + ("SPECULAR",) * bool(specular)
     return Program(partial(C8E1v_bumpWall, specular=bool(specular)),
-                   _FRAGMENT_PROGRAMS[normalize, bool(specular)])
+                   _FRAGMENT_PROGRAMS[normalize, bool(specular)],
+                   glsl=shaders(defines, _GLSL_VARYINGS, (_GLSL_VERTEX,), (_GLSL_FRAGMENT,)))

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..textures.sampling import texture_2d
+from .glsl import shaders
 from .program import Program, VertexOutput, fragment_program
 
 
@@ -34,5 +35,29 @@ def decal(texCoord, texCoord_dx, texCoord_dy, decalMap):
                       texCoord_dy[0], texCoord_dy[1])
 
 
-DECAL = Program(textured_vertex, decal)
+# -- the GLSL twin (softpipe.programs.glsl) ----------------------------------
+
+_GLSL_VARYINGS = """
+VARYING vec2 texCoord;
+"""
+
+_GLSL_VERTEX = """
+in vec4 position;
+in vec2 texcoord;
+uniform mat4 modelViewProj;
+void main() {
+    gl_Position = modelViewProj * position;
+    texCoord = texcoord;
+}
+"""
+
+_GLSL_FRAGMENT = """
+uniform sampler2D decalMap;
+out vec4 fragColor;
+void main() { fragColor = texture(decalMap, texCoord); }
+"""
+
+
+DECAL = Program(textured_vertex, decal,
+                glsl=shaders((), _GLSL_VARYINGS, (_GLSL_VERTEX,), (_GLSL_FRAGMENT,)))
 """Draw a mesh with ``textures={"decalMap": texture}``."""

@@ -32,9 +32,10 @@ from functools import partial
 import numpy as np
 from numba import njit
 
+from ..cg import fresnel_empirical, fresnel_exact, lerp, normalize, per_vertex, reflect, refract
 from ..textures.sampling import texture_cube
 from . import uniforms as read
-from .cg import fresnel_empirical, fresnel_exact, lerp, normalize, per_vertex, reflect, refract
+from .glsl import CG_LIBRARY, ENVIRONMENT, WORLD_VERTEX, shaders
 from .program import Program, VertexOutput, fragment_program
 from .world_space import world_vertices
 
@@ -106,6 +107,77 @@ def C7E5v_dispersion(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str
     return VertexOutput(world.clip, varyings)
 
 
+# -- the GLSL twin (softpipe.programs.glsl) ----------------------------------
+
+_FRESNEL_GLSL = """
+uniform vec3 etaRatio;
+uniform float fresnelBias;
+uniform float fresnelScale;
+uniform float fresnelPower;
+float reflectionCoefficient(vec3 i, vec3 n) {
+#if defined(FRESNEL_EXACT)
+    return fresnelExact(i, n, etaRatio.y);
+#elif defined(FRESNEL_CLAMPED)
+    return clamp(fresnelEmpirical(i, n, fresnelBias, fresnelScale, fresnelPower), 0.0, 1.0);
+#else
+    return fresnelEmpirical(i, n, fresnelBias, fresnelScale, fresnelPower);
+#endif
+}
+"""
+
+_GLSL_VARYINGS = """
+#ifdef PER_FRAGMENT
+VARYING vec3 I;
+VARYING vec3 N;
+#else
+VARYING vec3 R;
+VARYING vec3 TRed;
+VARYING vec3 TGreen;
+VARYING vec3 TBlue;
+VARYING float reflectionFactor;
+#endif
+"""
+
+_GLSL_VERTEX = """
+void main() {                                         // C7E5v_dispersion
+    vec3 n, incident;
+    worldSpace(n, incident);
+#ifdef PER_FRAGMENT
+    I = incident;
+    N = n;
+#else
+    R = cgReflect(incident, n);
+    vec3 i = normalize(incident);
+    TRed = cgRefract(i, n, etaRatio.x);
+    TGreen = cgRefract(i, n, etaRatio.y);
+    TBlue = cgRefract(i, n, etaRatio.z);
+    reflectionFactor = reflectionCoefficient(i, n);
+#endif
+}
+"""
+
+_GLSL_FRAGMENT = """
+out vec4 fragColor;
+vec4 dispersed(vec3 r, vec3 tRed, vec3 tGreen, vec3 tBlue, float factor) {   // C7E6f
+    vec4 reflectedColor = environment(r);
+    vec4 refractedColor = vec4(environment(tRed).r, environment(tGreen).g,
+                               environment(tBlue).b, 1.0);
+    return mix(refractedColor, reflectedColor, factor);
+}
+void main() {
+#ifdef PER_FRAGMENT
+    vec3 n = normalize(N);
+    vec3 i = normalize(I);
+    fragColor = dispersed(cgReflect(I, n), cgRefract(i, n, etaRatio.x),
+                          cgRefract(i, n, etaRatio.y), cgRefract(i, n, etaRatio.z),
+                          reflectionCoefficient(i, n));
+#else
+    fragColor = dispersed(R, TRed, TGreen, TBlue, reflectionFactor);
+#endif
+}
+"""
+
+
 def dispersion_program(fresnel: str = "empirical", per_fragment: bool = False) -> Program:
     """C7E5v/C7E6f with the reflection factor ``fresnel`` ("empirical", "clamped",
     "exact"; per vertex), or everything ``per_fragment`` (empirical)."""
@@ -114,6 +186,11 @@ def dispersion_program(fresnel: str = "empirical", per_fragment: bool = False) -
     if per_fragment and fresnel != "empirical":
         raise ValueError("fresnel: the per-fragment variant uses the empirical factor")
     fragment = dispersion_per_fragment if per_fragment else C7E6f_dispersion
+    defines = ("ENV_CUBE", f"FRESNEL_{fresnel.upper()}")
+    defines += ("PER_FRAGMENT",) if per_fragment else ()
     return Program(partial(C7E5v_dispersion, fresnel=fresnel, per_fragment=bool(per_fragment)),
-                   fragment)
+                   fragment, glsl=shaders(
+                       defines, _GLSL_VARYINGS,
+                       (CG_LIBRARY, WORLD_VERTEX, _FRESNEL_GLSL, _GLSL_VERTEX),
+                       (CG_LIBRARY, ENVIRONMENT, _FRESNEL_GLSL, _GLSL_FRAGMENT)))
 

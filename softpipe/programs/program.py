@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from .glsl import GLSLProgram
+
 
 @dataclass(frozen=True)
 class VertexOutput:
@@ -131,13 +133,25 @@ def fragment_program(varyings: Mapping[str, int] | None = None,
 
 @dataclass(frozen=True)
 class Program:
-    """A vertex program and a fragment program, drawn together by ``Context.draw``."""
+    """A vertex program and a fragment program, drawn together by ``Context.draw``, and
+    optionally the same pair in GLSL for the GL device.
+
+    vertex : the NumPy vertex program, ``vertex(attributes, uniforms) -> VertexOutput``.
+    fragment : the Numba fragment program (:func:`fragment_program`).
+    glsl : the GLSL twin (:class:`~softpipe.programs.glsl.GLSLProgram`) that
+        :class:`softpipe.gl.GLDevice` draws, or None for a program softpipe alone runs.
+        The lecture's programs carry theirs, written beside their Numba code.
+    """
 
     vertex: Callable[[Mapping[str, np.ndarray], Mapping[str, object]], VertexOutput]
     fragment: FragmentProgram
+    glsl: GLSLProgram | None = None
 
     def __post_init__(self):
         if not callable(self.vertex):
             raise TypeError("vertex: expected a callable vertex program")
         if not isinstance(self.fragment, FragmentProgram):
             raise TypeError("fragment: expected a function declared with @fragment_program")
+        if self.glsl is not None and not isinstance(self.glsl, GLSLProgram):
+            raise TypeError(f"glsl: expected a softpipe.programs.glsl.GLSLProgram or None, "
+                            f"got {type(self.glsl).__name__}")

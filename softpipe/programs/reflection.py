@@ -31,11 +31,12 @@ from functools import partial
 import numpy as np
 from numba import njit
 
+from ..cg import lerp, normalize, per_vertex, reflect
 from ..textures.latlong import latlong_coords, texture_latlong
 from ..textures.sampling import texture_2d, texture_2d_lod, texture_cube
 from ..textures.spheremap import sphere_map_coords, texture_sphere_map
 from . import uniforms as read
-from .cg import lerp, normalize, per_vertex, reflect
+from .glsl import CG_LIBRARY, DECAL_LERP, ENVIRONMENT, WORLD_VERTEX, shaders
 from .program import Program, VertexOutput, fragment_program
 from .world_space import world_vertices
 
@@ -163,6 +164,60 @@ _FRAGMENT_PROGRAMS = {
 }
 
 
+# -- the GLSL twin (softpipe.programs.glsl) ----------------------------------
+
+_GLSL_VARYINGS = """
+VARYING vec2 texCoord;
+#if defined(PER_FRAGMENT)
+VARYING vec3 I;
+VARYING vec3 N;
+#elif defined(VERTEX_INDICES)
+VARYING vec2 envCoord;
+#else
+VARYING vec3 R;
+#endif
+"""
+
+_GLSL_VERTEX = """
+#ifdef ENV_SPHEREMAP
+uniform mat3 sphereMapBasis;                          // rows h, u, f (slide 1c)
+#endif
+void main() {                                         // C7E1v_reflection
+    vec3 n, incident;
+    worldSpace(n, incident);
+    texCoord = texcoord;
+#ifdef ENV_SPHEREMAP
+    incident = sphereMapBasis * incident;             // into sphere-map space: e', n'
+    n = sphereMapBasis * n;
+#endif
+#if defined(PER_FRAGMENT)
+    I = incident;
+    N = n;
+#elif defined(VERTEX_INDICES) && defined(ENV_LATLONG)
+    envCoord = latlongCoords(cgReflect(incident, n));
+#elif defined(VERTEX_INDICES)
+    envCoord = sphereMapCoords(cgReflect(incident, n));
+#else
+    R = cgReflect(incident, n);
+#endif
+}
+"""
+
+_GLSL_FRAGMENT = """
+uniform float reflectivity;
+void main() {                                         // C7E2f_reflection
+#if defined(PER_FRAGMENT)
+    vec4 reflectedColor = environment(cgReflect(I, normalize(N)));
+#elif defined(VERTEX_INDICES)
+    vec4 reflectedColor = textureLod(environmentMap, envCoord, 0.0);
+#else
+    vec4 reflectedColor = environment(R);
+#endif
+    fragColor = decalLerp(reflectedColor, reflectivity);
+}
+"""
+
+
 def reflection_program(environment: str = "cube", per_fragment: bool = False,
                        vertex_indices: bool = False) -> Program:
     """The reflection program's variant (module docstring): ``environment`` "cube",
@@ -177,4 +232,9 @@ def reflection_program(environment: str = "cube", per_fragment: bool = False,
                 else _FRAGMENT_PROGRAMS[environment, bool(per_fragment)])
     vertex = partial(C7E1v_reflection, environment=environment,
                      per_fragment=bool(per_fragment), vertex_indices=bool(vertex_indices))
-    return Program(vertex, fragment)
+    defines = (f"ENV_{environment.upper()}",)
+    defines += ("PER_FRAGMENT",) if per_fragment else ()
+    defines += ("VERTEX_INDICES",) if vertex_indices else ()
+    return Program(vertex, fragment, glsl=shaders(
+        defines, _GLSL_VARYINGS, (CG_LIBRARY, WORLD_VERTEX, _GLSL_VERTEX),
+        (CG_LIBRARY, ENVIRONMENT, DECAL_LERP, _GLSL_FRAGMENT)))

@@ -7,9 +7,9 @@
 Only the first interface is modelled (the ray enters the object and looks up the
 environment), as in Cg. :func:`refraction_program` picks the formula for T:
 
-- "cg": Cg's ``refract``, ``T * (cosT2 > 0)`` (:func:`softpipe.programs.cg.refract`);
+- "cg": Cg's ``refract``, ``T * (cosT2 > 0)`` (:func:`softpipe.cg.refract`);
 - "slide": the slide's ``t = r i + (w - k) n``, ``w = -(i.n) r``,
-  ``k = sqrt(1 + (w - r)(w + r))`` (:func:`~softpipe.programs.cg.refract_slide`), the
+  ``k = sqrt(1 + (w - r)(w + r))`` (:func:`~softpipe.cg.refract_slide`), the
   same vector by algebra;
 - "small_angle": ``t = normalize(-c n + i)`` with the uniform ``smallAngleC`` (c about 1
   for water), cheap and right only near normal incidence.
@@ -27,9 +27,10 @@ from functools import partial
 
 import numpy as np
 
+from ..cg import normalize, per_vertex, refract, refract_slide, refract_small_angle
 from ..textures.sampling import texture_cube
 from . import uniforms as read
-from .cg import normalize, per_vertex, refract, refract_slide, refract_small_angle
+from .glsl import CG_LIBRARY, DECAL_LERP, ENVIRONMENT, WORLD_VERTEX, shaders
 from .program import Program, VertexOutput, fragment_program
 from .reflection import decal_lerp
 from .world_space import world_vertices
@@ -60,9 +61,47 @@ def C7E3v_refraction(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str
     return VertexOutput(world.clip, {"texCoord": world.texcoord, "T": t})
 
 
+# -- the GLSL twin (softpipe.programs.glsl) ----------------------------------
+
+_GLSL_VERTEX = """
+#if defined(SMALL_ANGLE)
+uniform float smallAngleC;
+#define REFRACT(i, n) smallAngleRefract(i, n, smallAngleC)
+#elif defined(SLIDE)
+uniform float etaRatio;
+#define REFRACT(i, n) slideRefract(i, n, etaRatio)
+#else
+uniform float etaRatio;
+#define REFRACT(i, n) cgRefract(i, n, etaRatio)
+#endif
+void main() {                                         // C7E3v_refraction
+    vec3 n, incident;
+    worldSpace(n, incident);
+    texCoord = texcoord;
+    T = REFRACT(normalize(incident), n);
+}
+"""
+
+_GLSL_VARYINGS = """
+VARYING vec2 texCoord;
+VARYING vec3 T;
+"""
+
+_GLSL_FRAGMENT = """
+uniform float transmittance;
+void main() {                                         // C7E4f_refraction
+    fragColor = decalLerp(environment(T), transmittance);
+}
+"""
+
+
 def refraction_program(formula: str = "cg") -> Program:
     """C7E3v/C7E4f with T by ``formula``: "cg", "slide" or "small_angle" (module
     docstring)."""
     if formula not in FORMULAS:
         raise ValueError(f"formula: expected one of {tuple(FORMULAS)}, got {formula!r}")
-    return Program(partial(C7E3v_refraction, formula=formula), C7E4f_refraction)
+    defines = {"cg": (), "slide": ("SLIDE",), "small_angle": ("SMALL_ANGLE",)}[formula]
+    return Program(partial(C7E3v_refraction, formula=formula), C7E4f_refraction,
+                   glsl=shaders((*defines, "ENV_CUBE"), _GLSL_VARYINGS,
+                                (CG_LIBRARY, WORLD_VERTEX, _GLSL_VERTEX),
+                                (CG_LIBRARY, ENVIRONMENT, DECAL_LERP, _GLSL_FRAGMENT)))

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..cg import normalize, per_vertex
 from . import uniforms as read
-from .cg import normalize, per_vertex
 
 
 @dataclass(frozen=True)

@@ -7,5 +7,6 @@ scored against ground truths that are independent of the rasterizer (docs/report
 - :mod:`.metrics`: RMSE, PSNR, max error, share of pixels off by > 1/255, IoU, Pareto;
 - :mod:`.runner`: one technique, every variant timed and scored;
 - :mod:`.output`: Markdown, CSV, JSON, plots (matplotlib, optional), progress bar;
+- :mod:`.notebook`: one technique run small and shown as its table in a notebook;
 - :mod:`.__main__`: the command line.
 """

@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..demo import parse_size
+from ..cli import parse_size
 from .measure import MIN_REPEAT
 from .runner import run_technique
 

@@ -8,7 +8,7 @@ reference-quality filter" means evaluated exactly. Each pixel averages ``samples
 ``samples`` stratified rays (16 by default: the issue's 16x supersampling).
 
 - :func:`environment`: the environment at infinity (after the procedural courtyard of
-  :mod:`softpipe.textures.sources`, seen from its centre, in closed form);
+  :mod:`softpipe.lecture.environment`, seen from its centre, in closed form);
 - :func:`sphere_image`: per-pixel ray-sphere intersection shaded by a function of the
   view ray and the exact normal (mirror: exact reflection, glass: Snell refraction at the
   first interface, Fresnel, dispersion), exact because the environment is at infinity;
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..textures.sources import SUN_DIRECTION, WALL_COLORS
+from ..lecture.environment import SUN_DIRECTION, WALL_COLORS
 
 DEFAULT_SAMPLES = 4
 """Rays per pixel side: 4 x 4 = 16 per pixel."""

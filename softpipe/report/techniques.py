@@ -16,7 +16,7 @@ from functools import lru_cache
 import numpy as np
 
 import softpipe as sp
-from softpipe.programs.baking import bake
+from softpipe.lecture.baking import bake
 from softpipe.programs.bump import bump_program
 from softpipe.programs.decal import DECAL
 from softpipe.programs.dispersion import dispersion_program
@@ -546,7 +546,7 @@ def _mirror_without_stencil(mirror, ctx: sp.Context) -> None:
 
 
 def make_planar_mirror(size) -> Setup:
-    from softpipe.examples import mirror
+    from softpipe.lecture import mirror
 
     def run_with(draw, k=1):
         ctx = sp.Context(size[0] * k, size[1] * k)
@@ -632,7 +632,7 @@ def shadow_reference(size, shadow, light, samples: int = ref.DEFAULT_SAMPLES):
 
 
 class _Refreshed:
-    """Stands in for examples/shadow.py's ShadowTexture: asks it for the texture of the
+    """Stands in for softpipe/lecture/shadow.py's ShadowTexture: asks it for the texture of the
     light only every ``every`` frames, keeping the stale texture in between (a cache
     refreshed on a budget, not on every change)."""
 
@@ -647,7 +647,7 @@ class _Refreshed:
 
 
 def make_shadow(size) -> Setup:
-    from softpipe.examples import shadow
+    from softpipe.lecture import shadow
     lights = _shadow_lights(shadow)
     frames = [shadow_reference(size, shadow, light) for light in lights]
     objects = np.logical_or.reduce([frame[3] for frame in frames])
@@ -750,13 +750,13 @@ TECHNIQUES: dict[str, Technique] = {t.name: t for t in (
               "the bump-mapped wall; baked with bump_program('exact') into textures",
               "as normalization", make_baking),
     Technique("planar-mirror", "Planar mirror with the stencil buffer", "3a",
-              "examples/mirror.py's listing, lighting off (so every colour is a vertex "
+              "softpipe.lecture.mirror's listing, lighting off (so every colour is a vertex "
               "colour and the reference can be exact)",
               "ray casting: camera rays against the figure and the floor, reflected rays "
               "from the floor against the figure (Moller-Trumbore), 16 rays per pixel",
               make_planar_mirror),
     Technique("shadow", "Projected shadow: every frame vs cached in a texture", "4",
-              f"examples/shadow.py's scene over an animation of {SHADOW_FRAMES} frames, the "
+              f"softpipe.lecture.shadow's scene over an animation of {SHADOW_FRAMES} frames, the "
               "light moving 4 units along x per frame; the ground's and the sky's pixels "
               "are scored, not the jet's or the light's (nor their neighbours)",
               "per ground point the segment to the light cast against the jet "

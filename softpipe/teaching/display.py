@@ -1,10 +1,9 @@
 """Showing results in a notebook: a row of images as one PNG through ``IPython.display``
 (imageio encodes it), pixels enlarged by whole factors so nothing is smoothed, no plotting
-library needed; and one technique of ``softpipe.report``, run small, as its table.
+library needed.
 
-    from softpipe.teaching.display import show, show_report
+    from softpipe.teaching.display import show
     show(ctx.read_pixels(), depth_image(ctx.read_depth()), titles=["colour", "depth"])
-    show_report("planar-mirror")          # the report's table for one technique, at 64 x 64
 """
 
 from __future__ import annotations
@@ -70,27 +69,3 @@ def show(*images, titles: Sequence[str] | None = None, scale: int = 2, gap: int 
     if titles:
         print("  |  ".join(titles) if len(titles) > 1 else titles[0])
     display(Image(data=data, format="png"))
-
-
-def show_report(technique: str, size: tuple[int, int] = (64, 64), repeat: int = 5) -> dict:
-    """Run one technique of ``python -m softpipe.report`` at a small ``size`` and show its
-    error-against-time table (Markdown); returns the result (its ``rows`` as plain data).
-    The times are this machine's, now; docs/report.md has the 256 x 256 run."""
-    import io
-
-    from ..report.output import Progress, markdown_table
-    from ..report.runner import run_technique
-    from ..report.techniques import TECHNIQUES
-
-    if technique not in TECHNIQUES:
-        raise ValueError(f"technique: expected one of {', '.join(TECHNIQUES)}, got "
-                         f"{technique!r}")
-    result = run_technique(TECHNIQUES[technique], size, repeat, Progress(1, io.StringIO()))
-    result.pop("_reference_image")
-    table = markdown_table(result)
-    try:
-        from IPython.display import Markdown, display
-    except ImportError:
-        return result
-    display(Markdown(table))
-    return result

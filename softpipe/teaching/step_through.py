@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import constants as gl
-from .pixel_history import buffer_bits
+from ..context import Context
+from ..pipeline.trace import buffer_bits
 
 
 @dataclass(frozen=True)
@@ -124,8 +125,6 @@ _ENUM_PARAMETERS = {"cap", "func", "sfail", "dpfail", "dppass", "sfactor", "dfac
 def _argument(method: str, position: int | str, value) -> str:
     """One argument as the call would be written: an enumerant by name, clear's mask as
     its bits, an array or mesh by its type."""
-    from ..context import Context  # here: the Context imports this package
-
     parameter = position
     if isinstance(position, int):
         names = list(inspect.signature(getattr(Context, method)).parameters)[1:]

@@ -1,5 +1,7 @@
 """Textures and samplers for fragment programs: 2D textures, cube maps, lat-long and
-sphere maps (GL 4.6 chapter 8; the lecture's section 1). See docs/textures.md.
+sphere maps, the conversions between them and loaders (GL 4.6 chapter 8; the lecture's
+section 1). Texture objects and samplers only: maps *rendered* by the pipeline are in
+:mod:`softpipe.lecture`. See docs/textures.md.
 
 A texture object (:class:`Texture2D`, :class:`CubeMap`) holds its texels once, as
 float32 RGBA, and the GL sampler state; ``Context.draw(..., textures={"env": cube})``
@@ -12,6 +14,17 @@ with the Numba functions here::
 """
 
 from .cube import CubeMap
+from .envmaps import (
+    cube_texel_directions,
+    cube_to_latlong,
+    cube_to_sphere_map,
+    latlong_directions,
+    latlong_to_cube,
+    normalization_cube_map,
+    sphere_map_by_ray_tracing,
+    sphere_map_directions,
+    sphere_map_to_cube,
+)
 from .latlong import latlong_coords, texture_latlong
 from .sampling import (
     cube_direction,
@@ -21,39 +34,22 @@ from .sampling import (
     texture_cube,
     texture_cube_lod,
 )
-from .spheremap import sphere_map_coords, sphere_map_normal, texture_sphere_map
-from .texture import Texture2D, latlong_texture
-
-__all__ = ["CubeMap", "Texture2D", "cube_direction", "cube_face", "latlong_coords",
-           "latlong_texture", "sphere_map_coords", "sphere_map_normal", "texture_2d",
-           "texture_2d_lod", "texture_cube", "texture_cube_lod", "texture_latlong",
-           "texture_sphere_map"]
-
-# Environment maps made by the pipeline and their sources (envmaps.py, sources.py)
-from .envmaps import (  # noqa: E402
-    cube_texel_directions,
-    cube_to_latlong,
-    cube_to_sphere_map,
-    latlong_directions,
-    latlong_to_cube,
-    normalization_cube_map,
-    render_cube_map,
-    sphere_map_by_ray_tracing,
-    sphere_map_directions,
-    sphere_map_to_cube,
-)
-from .sources import (  # noqa: E402
+from .sources import (
     checker_decal,
     cube_to_cross,
     load_cross,
     load_cube_map,
     load_decal,
     load_latlong,
-    procedural_environment,
 )
+from .spheremap import sphere_map_coords, sphere_map_normal, texture_sphere_map
+from .texture import Texture2D, latlong_texture
 
-__all__ += ["checker_decal", "cube_texel_directions", "cube_to_cross", "cube_to_latlong",
-            "cube_to_sphere_map", "latlong_directions", "latlong_to_cube", "load_cross",
-            "load_cube_map", "load_decal", "load_latlong", "normalization_cube_map",
-            "procedural_environment", "render_cube_map", "sphere_map_by_ray_tracing",
-            "sphere_map_directions", "sphere_map_to_cube"]
+__all__ = ["CubeMap", "Texture2D", "checker_decal", "cube_direction", "cube_face",
+           "cube_texel_directions", "cube_to_cross", "cube_to_latlong", "cube_to_sphere_map",
+           "latlong_coords", "latlong_directions", "latlong_texture", "latlong_to_cube",
+           "load_cross", "load_cube_map", "load_decal", "load_latlong",
+           "normalization_cube_map", "sphere_map_by_ray_tracing", "sphere_map_coords",
+           "sphere_map_directions", "sphere_map_normal", "sphere_map_to_cube", "texture_2d",
+           "texture_2d_lod", "texture_cube", "texture_cube_lod", "texture_latlong",
+           "texture_sphere_map"]

@@ -53,6 +53,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..cg import normalize
 from ..constants import (
     LINEAR,
     LINEAR_MIPMAP_LINEAR,
@@ -63,7 +64,6 @@ from ..constants import (
     NEAREST_MIPMAP_NEAREST,
     REPEAT,
 )
-from ..programs.cg import normalize
 
 WRAP_S, WRAP_T, MIN_FILTER, MAG_FILTER, SEAMLESS = range(5)
 """Positions in a sampler's ``params``."""
@@ -243,7 +243,7 @@ def texture_2d_lod(sampler, s, t, lod):
 
 @njit(cache=True)
 def unit_direction(rx, ry, rz):
-    """r / |r| by :func:`softpipe.programs.cg.normalize` (no overflow or underflow; an
+    """r / |r| by :func:`softpipe.cg.normalize` (no overflow or underflow; an
     infinite component counts as +-1, the others as 0); (0, 0, 1) for the zero vector
     or a NaN component."""
     x, y, z = normalize((rx, ry, rz))

@@ -11,14 +11,14 @@ import os
 import pytest
 
 from softpipe.gl import GLUnavailableError
-from softpipe.gl.device import Device, shared_device
+from softpipe.gl.shared import SharedContext, shared_context
 
 
 @pytest.fixture(autouse=True, scope="session")
-def gl_device() -> Device:
+def gl_device() -> SharedContext:
     """The shared GL device; skips the test where there is none (fails it under CI)."""
     try:
-        return shared_device()
+        return shared_context()
     except GLUnavailableError as error:
         if os.environ.get("CI"):
             pytest.fail(f"CI is set, so the GL twin's tests must run: {error}")

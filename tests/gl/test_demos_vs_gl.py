@@ -9,8 +9,8 @@ from twin_helpers import DECAL_GLSL
 
 import softpipe as sp
 from softpipe import demo
-from softpipe.examples import shadow
 from softpipe.gl import GLContext
+from softpipe.lecture import shadow
 
 
 def agreement(ours: np.ndarray, theirs: np.ndarray) -> float:

@@ -40,14 +40,13 @@ import trimesh
 import softpipe as sp
 from softpipe import programs
 from softpipe.gl import GLContext, GLSLProgram, lecture
+from softpipe.lecture import procedural_environment, render_cube_map
 from softpipe.shapes import wall
 from softpipe.textures import (
     checker_decal,
     cube_to_latlong,
     cube_to_sphere_map,
     normalization_cube_map,
-    procedural_environment,
-    render_cube_map,
 )
 from softpipe.textures.normal_maps import normal_map_from_height
 

@@ -12,7 +12,7 @@ from twin_helpers import ALL_BUFFERS, FULL_SCREEN, both, quad
 
 import softpipe as sp
 from softpipe.gl import GLContext, GLSLProgram, GLUnavailableError, available
-from softpipe.gl import device as device_module
+from softpipe.gl import shared as shared_module
 from softpipe.textures import CubeMap
 
 
@@ -29,8 +29,8 @@ def test_same_public_methods_and_signatures():
 
 def test_available_and_unavailable(monkeypatch):
     assert available()
-    monkeypatch.setattr(device_module, "_device", None)
-    monkeypatch.setattr(device_module, "_failure", "no EGL display (test)")
+    monkeypatch.setattr(shared_module, "_shared", None)
+    monkeypatch.setattr(shared_module, "_failure", "no EGL display (test)")
     assert not available()
     with pytest.raises(GLUnavailableError, match="no EGL display"):
         GLContext(4, 4)

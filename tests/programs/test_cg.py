@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from softpipe.programs import cg
+from softpipe import cg
 
 
 def unit(v):

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe.programs import DECAL, bake, bump_program, dispersion_program, refraction_program
+from softpipe.lecture import bake, procedural_environment, render_cube_map
+from softpipe.programs import DECAL, bump_program, dispersion_program, refraction_program
 from softpipe.shapes import uv_sphere, wall
-from softpipe.textures import checker_decal, procedural_environment, render_cube_map
+from softpipe.textures import checker_decal
 from softpipe.textures.normal_maps import normal_map_from_height, normal_map_from_offsets
 
 SIZE = 128

@@ -10,14 +10,13 @@ import pytest
 import trimesh
 
 import softpipe as sp
+from softpipe.lecture import procedural_environment, render_cube_map
 from softpipe.programs import reflection_program
 from softpipe.textures import (
     checker_decal,
     cube_to_latlong,
     cube_to_sphere_map,
     normalization_cube_map,
-    procedural_environment,
-    render_cube_map,
 )
 from softpipe.transforms import look_at, perspective
 

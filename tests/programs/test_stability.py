@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe.programs import cg
+from softpipe import cg
 from softpipe.programs.bump import bump_program, cube_normalized, diffuse_specular
 from softpipe.programs.dispersion import dispersion_program
 from softpipe.programs.reflection import reflection_program

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import softpipe as sp
+from softpipe.lecture import procedural_environment, render_cube_map
 from softpipe.textures.cube import CubeMap
 from softpipe.textures.envmaps import (
     cube_texel_directions,
@@ -16,11 +17,9 @@ from softpipe.textures.envmaps import (
     cube_to_sphere_map,
     latlong_to_cube,
     normalization_cube_map,
-    render_cube_map,
     sphere_map_by_ray_tracing,
     sphere_map_to_cube,
 )
-from softpipe.textures.sources import procedural_environment
 from softpipe.textures.spheremap import sphere_map_coords
 from softpipe.textures.texture import Texture2D
 

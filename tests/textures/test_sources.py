@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import softpipe as sp
+from softpipe.lecture import procedural_environment, render_cube_map
 from softpipe.textures.cube import CubeMap
-from softpipe.textures.envmaps import render_cube_map
 from softpipe.textures.sources import (
     checker_decal,
     cube_to_cross,
@@ -15,7 +15,6 @@ from softpipe.textures.sources import (
     load_cube_map,
     load_decal,
     load_latlong,
-    procedural_environment,
 )
 
 

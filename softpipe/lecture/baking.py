@@ -20,9 +20,9 @@ import numpy as np
 from ..constants import COLOR_BUFFER_BIT, LINEAR, REPEAT
 from ..context import Context
 from ..mesh import as_mesh
+from ..programs.program import Program, VertexOutput
 from ..textures.texture import Texture2D
 from ..validation import integer
-from .program import Program, VertexOutput
 
 
 def _in_texture_space(vertex_program):

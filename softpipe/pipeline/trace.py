@@ -1,5 +1,7 @@
-"""Pixel history: every clear and fragment that reached a pixel, in order (RenderDoc's
-model), for the frames drawn while :meth:`softpipe.Context.trace_pixels` is on.
+"""Pixel history, the recording side: every clear and fragment that reached a traced
+pixel, in order (RenderDoc's model), for the frames drawn while
+:meth:`softpipe.Context.trace_pixels` is on. The pipeline calls a :class:`PixelTrace`
+as an observer of each clear and draw; the events it keeps print as a table.
 
 Pixels are named in **GL window coordinates**: ``x`` counts columns from the left,
 ``y`` rows from the *bottom*, as ``glReadPixels`` and ``gl_FragCoord`` do. The image
@@ -7,8 +9,8 @@ of :meth:`~softpipe.Context.read_pixels` is top row first, so pixel (x, y) is
 ``read_pixels()[height - 1 - y, x]``.
 
 A draw's fragments come from the traced variant of the fragment loop
-(:mod:`softpipe.pipeline.raster`, compiled only when tracing); an untraced draw runs the
-same loop as without this module. A history is a list of plain dataclasses,
+(:mod:`softpipe.pipeline.raster`, compiled only when tracing); an untraced draw runs a
+loop with no trace code. A history is a list of plain dataclasses,
 :class:`ClearEvent` and :class:`FragmentEvent`, each pointing at its :class:`Call`; it
 prints as a table.
 """
@@ -21,8 +23,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import constants as gl
-from ..pipeline.raster import TRACE_LAYOUT
 from ..validation import integer
+from .raster import TRACE_LAYOUT
 
 _FIELD = {name: i for i, name in enumerate(TRACE_LAYOUT)}
 _COLOR_BEFORE = _FIELD["color_before_r"]
@@ -206,7 +208,17 @@ class PixelTrace:
                              f"{self.pixels}")
         return PixelHistory(x, y, self.events[self.slot[y, x]])
 
-    def next_call(self, name: str, state: dict) -> Call:
+    def begin_clear(self, mask: int, values: dict, ops) -> Call:
+        """The next traced call, a glClear(mask) with these clear values and write masks."""
+        return self._next_call("clear", _clear_state(mask, values, ops))
+
+    def begin_draw(self, label: str | None, ops, raster, program_name: str,
+                   triangles: int) -> Call:
+        """The next traced call, a draw of ``triangles`` with this state."""
+        name = "draw" if label is None else f"draw {label}"
+        return self._next_call(name, _draw_state(ops, raster, program_name, triangles))
+
+    def _next_call(self, name: str, state: dict) -> Call:
         call = Call(self.calls, name, state)
         self.calls += 1
         return call
@@ -286,7 +298,7 @@ def perspective_barycentrics(corners: np.ndarray, viewport: tuple[int, int, int,
     return tuple(w / total for w in weights)
 
 
-def draw_state(ops, raster, program_name: str, triangles: int) -> dict:
+def _draw_state(ops, raster, program_name: str, triangles: int) -> dict:
     """The state of a draw that a pixel history shows, GL enumerants by name."""
     name = gl.NAMES.get
     return {
@@ -306,7 +318,7 @@ def draw_state(ops, raster, program_name: str, triangles: int) -> dict:
     }
 
 
-def clear_state(mask: int, values: dict, ops) -> dict:
+def _clear_state(mask: int, values: dict, ops) -> dict:
     """The state of a clear that a pixel history shows."""
     state = {"mask": buffer_bits(mask)}
     if mask & gl.COLOR_BUFFER_BIT:

@@ -1,0 +1,48 @@
+"""What the command-line programs share: argument types for argparse and the mesh
+loader of ``--mesh``. Used by ``python -m softpipe.demo``, ``python -m softpipe.report``,
+``python -m softpipe.bench`` and the scripts in ``examples/``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import trimesh
+
+from .context import MAX_VIEWPORT
+
+MAX_FRAMES = 360
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` as (width, height), for argparse (``type=parse_size``)."""
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, got {text!r}") from None
+    if not (0 < width <= MAX_VIEWPORT and 0 < height <= MAX_VIEWPORT):
+        raise argparse.ArgumentTypeError(f"sizes must lie in 1..{MAX_VIEWPORT}, got {text!r}")
+    return width, height
+
+
+def parse_frames(text: str) -> int:
+    """A frame count in 1..MAX_FRAMES, for argparse."""
+    try:
+        frames = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of frames, got {text!r}") \
+            from None
+    if not 1 <= frames <= MAX_FRAMES:
+        raise argparse.ArgumentTypeError(f"frames must lie in 1..{MAX_FRAMES}, got {frames}")
+    return frames
+
+
+def load_model(path: Path) -> trimesh.Trimesh:
+    """The mesh in ``path`` (any format trimesh loads); ValueError if there is none."""
+    try:
+        model = trimesh.load(path, force="mesh")
+    except Exception as error:  # trimesh raises many kinds
+        raise ValueError(f"cannot load --mesh {path}: {error}") from None
+    if not isinstance(model, trimesh.Trimesh) or len(model.faces) == 0:
+        raise ValueError(f"cannot load --mesh {path}: it holds no triangles")
+    return model

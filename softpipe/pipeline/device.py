@@ -1,0 +1,82 @@
+"""Devices: what a :class:`softpipe.Context` draws with. The Context is the GL state
+machine; a device owns a framebuffer and turns the Context's clears, draws and reads
+into pixels. :class:`RasterDevice` is softpipe's own (this pipeline, NumPy and Numba);
+:class:`softpipe.gl.GLDevice` draws the same calls with a real OpenGL.
+
+A device is made by ``device(width, height, hdr)`` and has:
+
+- ``framebuffer``, ``stage_seconds`` (the last draw's time per stage, may be empty);
+- ``can_trace``: whether it records pixel histories (``Context.trace_pixels``);
+- ``clear(mask, values, state, trace)`` and ``draw(mesh, program, uniforms, textures,
+  state, trace, label)``, with the :class:`~softpipe.pipeline.draw.DrawState` of the
+  call and the :class:`~softpipe.pipeline.trace.PixelTrace` observing it (or None);
+- ``read_color()``, ``read_color_float()``, ``read_depth()``, ``read_stencil()``, each
+  top row first; ``finish()`` (glFinish) and ``release()`` (free what it holds now).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..mesh import Mesh
+from ..programs.program import Program
+from .draw import DrawState, run_clear, run_draw
+from .framebuffer import Framebuffer, to_unorm8
+from .trace import PixelTrace
+
+
+class RasterDevice:
+    """softpipe's pipeline and its framebuffer of NumPy arrays (:mod:`.framebuffer`)."""
+
+    can_trace = True
+
+    def __init__(self, width: int, height: int, hdr: bool = False):
+        self.framebuffer = Framebuffer(width, height, hdr)
+        self.stage_seconds: dict[str, float] = {}
+
+    def clear(self, mask: int, values: Mapping[str, object], state: DrawState,
+              trace: PixelTrace | None = None) -> None:
+        run_clear(self.framebuffer, mask, values, state, trace)
+
+    def draw(self, mesh: Mesh, program: Program, uniforms: Mapping[str, object],
+             textures: Mapping[str, object] | None, state: DrawState,
+             trace: PixelTrace | None = None, label: str | None = None) -> None:
+        if not isinstance(program, Program):
+            raise TypeError(f"program: expected a softpipe.Program, got {type(program).__name__}")
+        self.stage_seconds = run_draw(self.framebuffer, mesh, program, uniforms, textures,
+                                      state, trace, label)
+
+    def read_color(self) -> np.ndarray:
+        """(H, W, 4) uint8, top row first; HDR values clamped and rounded."""
+        color = self.framebuffer.color
+        if self.framebuffer.hdr:
+            color = to_unorm8(color)
+        return np.ascontiguousarray(color[::-1])
+
+    def read_color_float(self) -> np.ndarray:
+        """(H, W, 4) float32, top row first: unorm8 values / 255, or the HDR values."""
+        color = self.framebuffer.color
+        color = color if self.framebuffer.hdr else color.astype(np.float32) / 255.0
+        return np.ascontiguousarray(color[::-1])
+
+    def read_depth(self) -> np.ndarray:
+        """(H, W) float32 window depth, top row first (all 1.0 if never allocated)."""
+        fb = self.framebuffer
+        if fb.depth is None:
+            return np.ones((fb.height, fb.width), dtype=np.float32)
+        return np.ascontiguousarray(fb.depth[::-1])
+
+    def read_stencil(self) -> np.ndarray:
+        """(H, W) uint8 stencil, top row first (all 0 if never allocated)."""
+        fb = self.framebuffer
+        if fb.stencil is None:
+            return np.zeros((fb.height, fb.width), dtype=np.uint8)
+        return np.ascontiguousarray(fb.stencil[::-1])
+
+    def finish(self) -> None:
+        """Nothing to wait for: every call has drawn when it returns."""
+
+    def release(self) -> None:
+        """Nothing to free before garbage collection."""

@@ -1,0 +1,32 @@
+"""One technique of ``python -m softpipe.report``, run small in a notebook and shown as its
+error-against-time table.
+
+    from softpipe.report.notebook import show_report
+    show_report("planar-mirror")          # the report's table for one technique, at 64 x 64
+"""
+
+from __future__ import annotations
+
+import io
+
+from .output import Progress, markdown_table
+from .runner import run_technique
+from .techniques import TECHNIQUES
+
+
+def show_report(technique: str, size: tuple[int, int] = (64, 64), repeat: int = 5) -> dict:
+    """Run one technique of ``python -m softpipe.report`` at a small ``size`` and show its
+    error-against-time table (Markdown); returns the result (its ``rows`` as plain data).
+    The times are this machine's, now; docs/report.md has the 256 x 256 run."""
+    if technique not in TECHNIQUES:
+        raise ValueError(f"technique: expected one of {', '.join(TECHNIQUES)}, got "
+                         f"{technique!r}")
+    result = run_technique(TECHNIQUES[technique], size, repeat, Progress(1, io.StringIO()))
+    result.pop("_reference_image")
+    table = markdown_table(result)
+    try:
+        from IPython.display import Markdown, display
+    except ImportError:
+        return result
+    display(Markdown(table))
+    return result
