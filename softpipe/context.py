@@ -156,7 +156,7 @@ class Context:
         if mask & ~all_bits:
             raise ValueError(f"mask: unknown bits {mask & ~all_bits:#x}; use COLOR_BUFFER_BIT, "
                              "DEPTH_BUFFER_BIT and STENCIL_BUFFER_BIT")
-        self.device.clear(mask, dict(self.clear_values), self.draw_state(), self._active_trace)
+        self.device.clear(mask, dict(self.clear_values), self.state_snapshot(), self._active_trace)
 
     # -- capabilities ---------------------------------------------------------------
     def enable(self, cap: int) -> None:
@@ -347,7 +347,8 @@ class Context:
         self._matrix_mode = enum("mode", mode, (gl.MODELVIEW, gl.PROJECTION))
 
     def get_matrix(self, mode: int | None = None) -> np.ndarray:
-        """The math matrix on top of a stack (the current mode's by default)."""
+        """The (4, 4) float64 math matrix on top of the MODELVIEW or PROJECTION stack (the
+        current mode's by default), a copy: ``m @ v`` transforms a column vector."""
         if mode is None:
             mode = self._matrix_mode
         mode = enum("mode", mode, (gl.MODELVIEW, gl.PROJECTION))
@@ -414,7 +415,16 @@ class Context:
 
     # -- drawing --------------------------------------------------------------------
     def builtin_uniforms(self) -> dict[str, object]:
-        """The GL state a vertex program may read, under Cg-style names."""
+        """The GL state a vertex program may read, under Cg-style names.
+
+        Returns
+        -------
+        dict
+            ``modelView``, ``projection``, ``modelViewProj`` (4, 4) and ``normalMatrix``
+            (3, 3, the inverse transpose of the modelview's upper 3x3; a pseudo-inverse
+            where that is singular) float64 math matrices; ``color`` (4,), the current
+            colour; ``lighting``, a snapshot of the :class:`~softpipe.state.Lighting`.
+        """
         modelview = self._stacks[gl.MODELVIEW][-1]
         projection = self._stacks[gl.PROJECTION][-1]
         linear = modelview[:3, :3]
@@ -429,22 +439,34 @@ class Context:
     def draw(self, mesh, program: Program | None = None,
              uniforms: Mapping[str, object] | None = None,
              textures: Mapping[str, object] | None = None, *, label: str | None = None) -> None:
-        """Draw the triangles of ``mesh`` (a trimesh.Trimesh, softpipe.Mesh or dict).
+        """Draw the triangles of ``mesh`` with the current state (glDrawElements).
 
-        With ``program=None`` this is the fixed-function pipeline (GL 1.x lighting or the
-        current colour). ``uniforms`` go to the vertex program beside the built-in ones
-        (:meth:`builtin_uniforms`); the fragment program gets those it declares, and the
-        ``textures`` it declares, by name. ``label`` names the draw in a pixel history.
-        The device runs it (softpipe's pipeline: :func:`softpipe.pipeline.draw.run_draw`).
+        Parameters
+        ----------
+        mesh : trimesh.Trimesh, softpipe.Mesh or dict
+            N vertices (positions (N, 3) or (N, 4), optional normals (N, 3), texcoords
+            (N, 2), colors (N, 3) or (N, 4)) and triangles (T, 3) of vertex indices.
+        program : softpipe.Program, optional
+            None is the fixed-function pipeline (GL 1.x lighting, or the current colour).
+        uniforms : mapping of str to scalar or array, optional
+            For the vertex program, beside the built-in ones (:meth:`builtin_uniforms`);
+            the fragment program gets those it declares, of the shapes it declares.
+        textures : mapping of str to Texture2D or CubeMap, optional
+            The fragment program's textures, by the names it declares.
+        label : str, optional
+            The draw's name in a pixel history.
+
+        The device runs it: softpipe's pipeline (:func:`softpipe.pipeline.draw.run_draw`)
+        or the GL device. Everything is checked before anything is drawn.
         """
         if label is not None and not isinstance(label, str):
             raise TypeError(f"label: expected a str, got {type(label).__name__}")
         self.device.draw(as_mesh(mesh), FIXED_FUNCTION if program is None else program,
-                         self.draw_uniforms(uniforms), textures, self.draw_state(),
+                         self.draw_uniforms(uniforms), textures, self.state_snapshot(),
                          self._active_trace, label)
 
-    def draw_state(self) -> DrawState:
-        """The frozen snapshot of the state a clear or draw issued now reads."""
+    def state_snapshot(self) -> DrawState:
+        """The frozen snapshot of the GL state that a clear or draw issued now reads."""
         return draw_state(self.ops, self.raster, self.width, self.height)
 
     @property
@@ -453,7 +475,7 @@ class Context:
 
     def draw_uniforms(self, uniforms: Mapping[str, object] | None = None) -> dict[str, object]:
         """What a draw's vertex program receives: :meth:`builtin_uniforms` updated by
-        the caller's ``uniforms``."""
+        the caller's ``uniforms`` (a mapping, or None), as a new dict."""
         merged = self.builtin_uniforms()
         if uniforms is not None:
             if not isinstance(uniforms, Mapping):

@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from twin_helpers import DECAL_GLSL
 
 import softpipe as sp
 from softpipe import demo
-from softpipe.gl import GLContext
+from softpipe.gl import GLContext, GLDevice
 from softpipe.lecture import shadow
 
 
@@ -34,13 +33,12 @@ def test_each_demo_agrees_with_llvmpipe(name, phase):
 
 def test_the_cached_shadow_agrees_with_llvmpipe():
     """The texture rendered and the textured ground drawn by each side with its own
-    context: softpipe's DECAL and its GLSL twin sample the same float texels."""
+    context: DECAL's Numba half and its GLSL half sample the same float texels."""
     images = []
-    for context_type, program in ((sp.Context, sp.programs.DECAL), (GLContext, DECAL_GLSL)):
-        ctx = context_type(320, 240)
+    for device in (None, GLDevice):
+        ctx = sp.Context(320, 240, device=device)
         shadow.set_up_view(ctx)
-        shadow.render_scene_cached(ctx, shadow.ShadowTexture(context_type=context_type),
-                                   program=program)
+        shadow.render_scene_cached(ctx, shadow.ShadowTexture(device=device))
         images.append(ctx.read_pixels())
     share = agreement(*images)
     print(f"cached shadow: {100 * share:.3f} % of pixels within 2/255")

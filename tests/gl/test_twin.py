@@ -441,10 +441,13 @@ def test_uniform_array_shortened_by_the_driver_takes_every_value():
     assert np.all(twin.read_pixels() == [255, 128, 64, 255])
 
 
-def test_draw_rejects_softpipe_programs_and_textures():
+def test_draw_rejects_programs_without_glsl_and_bad_textures():
     twin = GLContext(4, 4)
-    with pytest.raises(TypeError, match="GLSLProgram"):
-        twin.draw(FULL_SCREEN, sp.programs.fixed_function.FIXED_FUNCTION)
+    numba_only = sp.Program(sp.programs.FIXED_FUNCTION.vertex, sp.programs.FIXED_FUNCTION.fragment)
+    with pytest.raises(TypeError, match="program: vertex_color has no GLSL half"):
+        twin.draw(FULL_SCREEN, numba_only)
+    with pytest.raises(TypeError, match="program: expected a softpipe.Program"):
+        twin.draw(FULL_SCREEN, "C7E2f")
     sampler_fragment = """#version 330 core
 uniform sampler2D env;
 out vec4 frag_color;
