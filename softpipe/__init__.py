@@ -1,6 +1,7 @@
 """softpipe: a software rasterizer that follows OpenGL's rules, for learning and for
 checking the classic real-time rendering techniques.
 
+    import trimesh
     import softpipe as sp
     ctx = sp.Context(512, 512)
     ctx.enable(sp.DEPTH_TEST)
@@ -12,7 +13,7 @@ The GL enumerants are module attributes (``sp.DEPTH_TEST``), with GL's values.
 import os
 
 # libgomp's default busy-wait makes Numba's 2 threads ~2x slower as soon as another
-# process is busy (../shared/MEASURED.md); passive waiting costs nothing measurable.
+# process is busy (measured on a 2-core machine); passive waiting costs nothing measurable.
 os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
 from .compile_cache import use_keyed_numba_cache  # noqa: E402

@@ -1,15 +1,15 @@
 """``python -m softpipe.bench``: frame times per stage, against llvmpipe in the same run.
 
-The scene is the issue's: a lit icosphere (GL 1.x lighting, one directional light with
-specular, depth test, back-face culling) at 512x512 and 1024x768, with about 1k, 20k and
-300k triangles. For each, softpipe's median ms per frame (clear + draw) is split by
+The scene: a lit icosphere (GL 1.x lighting, one directional light with specular,
+depth test, back-face culling) at 512x512 and 1024x768, with about 1k, 20k and 300k
+triangles. For each, softpipe's median ms per frame (clear + draw) is split by
 stage, and the same calls are drawn by Mesa llvmpipe through the GL twin
 (:mod:`softpipe.gl`, vertex buffers resident as a GL program keeps them, timed up to
 glFinish). It also measures a fresh process's first frame with an empty and with a warm
 compile cache, the peak memory of a frame, and what the pixel history costs: the
 mirror replay untraced and with 1, 16 and 256 traced pixels, alternating frame by frame.
-Timings vary by up to ~1.6x between runs on these machines; ratios within one run are
-steadier. Nothing here is a test.
+Timings vary by up to ~1.6x between runs on a shared 2-core machine; ratios within one
+run are steadier. Nothing here is a test.
 """
 
 from __future__ import annotations

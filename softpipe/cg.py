@@ -2,8 +2,8 @@
 tuples (x, y, z), compiled with Numba so fragment programs call them per fragment and
 vertex programs through :func:`per_vertex` (one implementation for both).
 
-The Cg Tutorial, appendix E (standard library) and chapter 7; LECTURE.md sections 1b, 3b
-and 3c. Where Cg or the slides leave a result undefined, these return a finite value:
+The Cg Tutorial, appendix E (standard library) and chapter 7; the lecture's sections 1b,
+3b and 3c. Where Cg or the slides leave a result undefined, these return a finite value:
 
 - ``normalize`` of the zero vector (or of one with a NaN component) is the zero vector
   (Cg's rsqrt(0) would give NaN); it scales by the largest component first, so lengths
@@ -173,9 +173,21 @@ def _rows_of_three(function, a, b, scalar):
 def per_vertex(function, a: np.ndarray, b: np.ndarray | None = None, scalar=None) -> np.ndarray:
     """A 3-vector function of one or two vectors (and a scalar) applied to N rows at once,
     for vertex programs: ``per_vertex(normalize, N)``, ``per_vertex(reflect, I, N)``,
-    ``per_vertex(refract, I, N, eta)`` with I, N (N, 3) give (N, 3). The same compiled
-    code a fragment program runs, so per-vertex and per-fragment variants differ only in
-    where they are evaluated."""
+    ``per_vertex(refract, I, N, eta)``. The same compiled code a fragment program runs,
+    so per-vertex and per-fragment variants differ only in where they are evaluated.
+
+    Parameters
+    ----------
+    function : Numba function of one or two 3-tuples (and a float) returning a 3-tuple
+    a, b : (N, 3) float arrays
+        The rows of the first and (if given) second vector argument.
+    scalar : float or (N,) floats, optional
+        The third argument (with ``b`` only), broadcast to every row.
+
+    Returns
+    -------
+    (N, 3) float64
+    """
     a = np.ascontiguousarray(a, dtype=np.float64)
     if b is None:
         return _rows_of_one(function, a)

@@ -160,7 +160,7 @@ def _torus() -> sp.Mesh:
 
 @demo("mirror", "the lecture's stencil-buffer planar mirror (softpipe/lecture/mirror.py); turns")
 def _mirror(ctx: sp.Context, frame: Frame) -> None:
-    """The planar-mirror replay (LECTURE.md 3a), the figure turning about its axis."""
+    """The planar-mirror replay (section 3a), the figure turning about its axis."""
     figure = mirror.ninja_mesh() if frame.model is None else place(frame.model, 1.6,
                                                                    bottom=0.05)
     mirror.set_up_view(ctx)
@@ -170,7 +170,7 @@ def _mirror(ctx: sp.Context, frame: Frame) -> None:
 @demo("shadow", "the projected shadow (softpipe/lecture/shadow.py): left the listing's order, "
       "right the text's, stencil-clipped; the light circles", size=(960, 400))
 def _shadow(ctx: sp.Context, frame: Frame) -> None:
-    """The projected-shadow replay (LECTURE.md 4) side by side: the listing's RenderScene,
+    """The projected-shadow replay (section 4) side by side: the listing's RenderScene,
     whose shadow paints over the jet, and the text's order with the shadow clipped to
     the ground and darkening once; the light circles the vertical axis."""
     jet = None if frame.model is None else place(frame.model, 90.0,
@@ -250,7 +250,7 @@ def _environment_mapped(ctx: sp.Context, frame: Frame, program, uniforms: dict,
 @demo("envmap", "cube-map reflection (C7E1v/C7E2f, R per fragment) in a courtyard; "
       "the camera circles")
 def _envmap(ctx: sp.Context, frame: Frame) -> None:
-    """A gold-tinted mirror torus: lerp(decal, texCUBE(env, R), 0.8) (LECTURE.md 1b); the
+    """A gold-tinted mirror torus: lerp(decal, texCUBE(env, R), 0.8) (slide 1b); the
     torus has no texture coordinates, so its decal is one colour."""
     _environment_mapped(ctx, frame, sp.programs.reflection_program(per_fragment=True),
                         {"reflectivity": 0.8},
@@ -271,7 +271,7 @@ def _latlong_map() -> Texture2D:
 @demo("latlong", "Blinn-Newell lat-long reflection: left (u, v) per vertex (wrong across "
       "the seam), right per fragment", size=(960, 480))
 def _latlong(ctx: sp.Context, frame: Frame) -> None:
-    """Two views of one mirror ball (LECTURE.md 1a): the map's indices interpolated per
+    """Two views of one mirror ball (slide 1a): the map's indices interpolated per
     vertex break where a triangle's vertices map across u = 0; per fragment they do not."""
     left = ctx.width // 2
     ctx.enable(sp.SCISSOR_TEST)
@@ -290,7 +290,7 @@ def _latlong(ctx: sp.Context, frame: Frame) -> None:
 @demo("spheremap", "sphere-map reflection: the map remade for each view from the cube map "
       "(view-dependent); the camera circles")
 def _spheremap(ctx: sp.Context, frame: Frame) -> None:
-    """R in the sphere map's basis (h, u, f) = the view's (LECTURE.md 1c); the map is
+    """R in the sphere map's basis (h, u, f) = the view's (slide 1c); the map is
     made again for every frame's view, as the slide says it must be."""
     eye = _environment_view(ctx, frame)
     basis = ctx.get_matrix(sp.MODELVIEW)[:3, :3]
@@ -305,7 +305,7 @@ def _spheremap(ctx: sp.Context, frame: Frame) -> None:
 @demo("refraction", "refraction through the first surface (C7E3v/C7E4f, Cg refract, "
       "eta 1/1.5); the camera circles")
 def _refraction(ctx: sp.Context, frame: Frame) -> None:
-    """lerp(decal, texCUBE(env, refract(I, N, 1/1.5)), 0.9) (LECTURE.md 3b)."""
+    """lerp(decal, texCUBE(env, refract(I, N, 1/1.5)), 0.9) (slide 3b)."""
     _environment_mapped(ctx, frame, sp.programs.refraction_program("cg"),
                         {"etaRatio": 1.0 / 1.5, "transmittance": 0.9},
                         {"decalMap": checker_decal(64, 8), "environmentMap": _courtyard()},
@@ -320,7 +320,7 @@ exaggerated about ten times over real glass so the fringes show."""
 @demo("dispersion", "Fresnel reflection and chromatic dispersion (C7E5v/C7E6f, per "
       "fragment); the camera circles")
 def _dispersion(ctx: sp.Context, frame: Frame) -> None:
-    """lerp(refracted (one lookup per channel), reflected, empirical Fresnel) (3c)."""
+    """lerp(refracted (one lookup per channel), reflected, empirical Fresnel) (slide 3c)."""
     _environment_mapped(ctx, frame, sp.programs.dispersion_program(per_fragment=True),
                         {"etaRatio": np.array(DISPERSION_ETAS), "fresnelBias": 0.05,
                          "fresnelScale": 0.95, "fresnelPower": 3.0},
@@ -340,7 +340,7 @@ def _bricks() -> Texture2D:
 @demo("bump", "a bump-mapped brick wall (C8E1v/C8E2f, normalization cube map, diffuse + "
       "specular); the light circles")
 def _bump(ctx: sp.Context, frame: Frame) -> None:
-    """A brick height field's normal map lit per fragment (LECTURE.md 2); the light, a
+    """A brick height field's normal map lit per fragment (section 2); the light, a
     small yellow sphere, circles in front of the wall. ``--mesh`` does not apply: the
     program needs the flat wall's tangent space."""
     angle = 2.0 * np.pi * frame.phase

@@ -17,9 +17,23 @@ from .validation import float_array, index_array
 
 @dataclass(frozen=True)
 class Mesh:
-    """positions : (N, 3) or (N, 4) float; triangles : (T, 3) int;
-    normals : (N, 3), texcoords : (N, 2), colors : (N, 3) or (N, 4) floats in [0, 1]
-    (uint8 colours are divided by 255). Checked on construction."""
+    """A triangle mesh: vertex attributes and triangles, checked on construction. Arrays
+    keep their dtype (an ndarray is not copied) except the triangles (stored int64) and
+    uint8 colours (stored float64, / 255); :meth:`attributes` gives the vertex attributes
+    as float64.
+
+    Parameters
+    ----------
+    positions : (N, 3) or (N, 4) float or int array
+        Object-space positions (w = 1 where there are three columns); finite.
+    triangles : (T, 3) int array
+        Vertex indices in [0, N), counter-clockwise seen from the front; stored int64.
+    normals : (N, 3) float array, optional
+    texcoords : (N, 2) float array, optional
+        (s, t) per vertex.
+    colors : (N, 3) or (N, 4) array, optional
+        RGB(A) in [0, 1]; uint8 colours are divided by 255.
+    """
 
     positions: np.ndarray
     triangles: np.ndarray
@@ -42,7 +56,15 @@ class Mesh:
                 set_(self, name, value)
 
     def attributes(self) -> dict[str, np.ndarray]:
-        """The vertex attributes as float64 arrays: position gets w = 1, colour alpha = 1."""
+        """The vertex attributes as a vertex program receives them.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``"position"`` (N, 4) float64 (w = 1 added to three columns), and where the
+            mesh has them ``"normal"`` (N, 3), ``"texcoord"`` (N, 2) and ``"color"``
+            (N, 4) float64 (alpha 1 added to RGB).
+        """
         position = self.positions.astype(np.float64, copy=False)
         if position.shape[1] == 3:
             position = np.concatenate([position, np.ones((len(position), 1))], axis=1)
@@ -64,6 +86,17 @@ def as_mesh(mesh) -> Mesh:
 
     From a Trimesh: vertices, faces, vertex normals, UVs of a texture visual and colours
     of a per-vertex colour visual (face colours and the default grey are not taken).
+
+    Parameters
+    ----------
+    mesh : Mesh, trimesh.Trimesh or dict
+        A dict has :class:`Mesh`'s fields as keys (``positions``, ``triangles`` and any
+        of ``normals``, ``texcoords``, ``colors``).
+
+    Returns
+    -------
+    Mesh
+        ``mesh`` itself if it is one.
     """
     if isinstance(mesh, Mesh):
         return mesh

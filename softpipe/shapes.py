@@ -12,7 +12,21 @@ from .mesh import Mesh
 
 
 def checkered_floor(cells: int, half_size: float) -> Mesh:
-    """The plane y = 0 as cells x cells quads with alternating vertex colours."""
+    """The plane y = 0 as cells x cells quads with alternating vertex colours.
+
+    Parameters
+    ----------
+    cells : int
+        Quads along each side.
+    half_size : float
+        The square spans |x|, |z| <= half_size.
+
+    Returns
+    -------
+    Mesh
+        Four vertices per quad: positions (4 C, 3), colors (4 C, 3) float64 (grey, the
+        dark and light cells alternating), triangles (2 C, 3), C = cells^2; no normals.
+    """
     edges = np.linspace(-half_size, half_size, cells + 1)
     x0, z0 = np.meshgrid(edges[:-1], edges[:-1])
     step = edges[1] - edges[0]
@@ -30,7 +44,17 @@ def checkered_floor(cells: int, half_size: float) -> Mesh:
 
 def ground_square(half_size: float) -> Mesh:
     """The square |x|, |z| <= half_size of the plane y = 0, two triangles counter-clockwise
-    seen from above, normals +y."""
+    seen from above, normals +y.
+
+    Parameters
+    ----------
+    half_size : float
+
+    Returns
+    -------
+    Mesh
+        positions (4, 3), normals (4, 3) float64, triangles (2, 3).
+    """
     h = half_size
     positions = np.array([[-h, 0, -h], [-h, 0, h], [h, 0, h], [h, 0, -h]], dtype=float)
     return Mesh(positions, [[0, 1, 2], [0, 2, 3]], normals=np.tile([0.0, 1.0, 0.0], (4, 1)))
@@ -39,7 +63,20 @@ def ground_square(half_size: float) -> Mesh:
 def wall(half_size: float = 1.0, cells: int = 1) -> Mesh:
     """The square |x|, |y| <= half_size of the plane z = 0 facing +z, cells x cells quads,
     texture coordinates (s, t) from (0, 0) at (-h, -h) to (1, 1) at (h, h), normals +z:
-    object space is C8E1v_bumpWall's tangent space (u = +x, v = +y, n = +z)."""
+    object space is C8E1v_bumpWall's tangent space (u = +x, v = +y, n = +z).
+
+    Parameters
+    ----------
+    half_size : float
+    cells : int
+        Quads along each side.
+
+    Returns
+    -------
+    Mesh
+        positions (V, 3), normals (V, 3), texcoords (V, 2) float64 with
+        V = (cells + 1)^2, triangles (2 cells^2, 3).
+    """
     st = np.linspace(0.0, 1.0, cells + 1)
     s, t = np.meshgrid(st, st)
     texcoords = np.stack([s.ravel(), t.ravel()], axis=1)
@@ -56,7 +93,20 @@ def uv_sphere(radius: float = 1.0, rings: int = 48, segments: int = 96) -> Mesh:
     """A sphere of ``rings`` x ``segments`` quads with exact normals and texture
     coordinates s = longitude / 2 pi (from +z toward +x), t = latitude from the south
     pole (-y, t = 0) to the north pole (t = 1); the seam column is doubled so s runs
-    0..1 without a jump."""
+    0..1 without a jump.
+
+    Parameters
+    ----------
+    radius : float
+    rings, segments : int
+        Quads from pole to pole, and around.
+
+    Returns
+    -------
+    Mesh
+        positions (V, 3), normals (V, 3) (unit), texcoords (V, 2) float64 with
+        V = (rings + 1)(segments + 1), triangles (2 rings segments, 3).
+    """
     t = np.linspace(0.0, 1.0, rings + 1)
     s = np.linspace(0.0, 1.0, segments + 1)
     ss, tt = np.meshgrid(s, t)

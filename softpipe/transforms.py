@@ -19,14 +19,36 @@ def _components(x, y, z) -> np.ndarray:
 
 
 def translation(x: float, y: float, z: float) -> np.ndarray:
-    """glTranslatef(x, y, z): T with the offset in the last column."""
+    """glTranslatef(x, y, z): T with the offset in the last column.
+
+    Parameters
+    ----------
+    x, y, z : float
+        The offset.
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
+    """
     m = np.eye(4)
     m[:3, 3] = _components(x, y, z)
     return m
 
 
 def scaling(x: float, y: float, z: float) -> np.ndarray:
-    """glScalef(x, y, z): diag(x, y, z, 1)."""
+    """glScalef(x, y, z): diag(x, y, z, 1).
+
+    Parameters
+    ----------
+    x, y, z : float
+        The scale factors (any finite value, 0 and negative included).
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
+    """
     return np.diag(np.append(_components(x, y, z), 1.0))
 
 
@@ -35,6 +57,17 @@ def rotation(angle_degrees: float, x: float, y: float, z: float) -> np.ndarray:
 
     R = u u^T + cos(a) (I - u u^T) + sin(a) [u]x, with u = (x, y, z) / |(x, y, z)|
     (OpenGL 2.1 spec, eq. 2.7).
+
+    Parameters
+    ----------
+    angle_degrees : float
+    x, y, z : float
+        The axis, any nonzero length.
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
     """
     angle = np.radians(finite_scalar("angle_degrees", angle_degrees))
     axis = _components(x, y, z)
@@ -51,7 +84,20 @@ def rotation(angle_degrees: float, x: float, y: float, z: float) -> np.ndarray:
 
 def frustum(left: float, right: float, bottom: float, top: float,
             near: float, far: float) -> np.ndarray:
-    """glFrustum: the perspective projection onto the near plane (GL 2.1 eq. 2.8)."""
+    """glFrustum: the perspective projection onto the near plane (GL 2.1 eq. 2.8).
+
+    Parameters
+    ----------
+    left, right, bottom, top : float
+        The near plane's window, eye space (left != right, bottom != top).
+    near, far : float
+        The distances to the clip planes (> 0, near != far).
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
+    """
     left, right, bottom, top = (finite_scalar(name, v) for name, v in (
         ("left", left), ("right", right), ("bottom", bottom), ("top", top)))
     near, far = positive_finite("near", near), positive_finite("far", far)
@@ -67,7 +113,19 @@ def frustum(left: float, right: float, bottom: float, top: float,
 
 def ortho(left: float, right: float, bottom: float, top: float,
           near: float, far: float) -> np.ndarray:
-    """glOrtho: the parallel projection of the box onto [-1, 1]^3 (GL 2.1 eq. 2.9)."""
+    """glOrtho: the parallel projection of the box onto [-1, 1]^3 (GL 2.1 eq. 2.9).
+
+    Parameters
+    ----------
+    left, right, bottom, top, near, far : float
+        The box, eye space (near and far are distances along -z, either sign;
+        left != right, bottom != top, near != far).
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
+    """
     left, right, bottom, top, near, far = (finite_scalar(name, v) for name, v in (
         ("left", left), ("right", right), ("bottom", bottom), ("top", top),
         ("near", near), ("far", far)))
@@ -82,7 +140,22 @@ def ortho(left: float, right: float, bottom: float, top: float,
 
 
 def perspective(fovy_degrees: float, aspect: float, near: float, far: float) -> np.ndarray:
-    """gluPerspective: f = cot(fovy / 2); diag(f / aspect, f, ...) (GLU 1.3, 4.1)."""
+    """gluPerspective: f = cot(fovy / 2); diag(f / aspect, f, ...) (GLU 1.3, 4.1).
+
+    Parameters
+    ----------
+    fovy_degrees : float
+        The vertical field of view, in (0, 180).
+    aspect : float
+        Width / height (> 0).
+    near, far : float
+        The distances to the clip planes (> 0, near != far).
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
+    """
     fovy = finite_scalar("fovy_degrees", fovy_degrees)
     if not 0.0 < fovy < 180.0:
         raise ValueError(f"fovy_degrees: must lie in (0, 180), got {fovy}")
@@ -101,7 +174,20 @@ def perspective(fovy_degrees: float, aspect: float, near: float, far: float) -> 
 
 def look_at(eye, center, up) -> np.ndarray:
     """gluLookAt: rows s, u, -f with f = normalize(center - eye), s = f x up, u = s x f,
-    then a translation by -eye (GLU 1.3, 4.3; s is normalized as Mesa's GLU does)."""
+    then a translation by -eye (GLU 1.3, 4.3; s is normalized as Mesa's GLU does).
+
+    Parameters
+    ----------
+    eye, center : (3,) float
+        The camera position and the point it looks at (they must differ).
+    up : (3,) float
+        Not parallel to center - eye; any nonzero length.
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
+    """
     eye = finite_vector("eye", eye, 3)
     f = finite_vector("center", center, 3) - eye
     up = finite_vector("up", up, 3)
@@ -126,6 +212,18 @@ def planar_reflection(normal, point) -> np.ndarray:
     the Householder form of the lecture's M = F^-1 S(1, -1, 1) F. It is defined for every
     normal (F's rotation is not at n = (0, -1, 0): see
     :func:`planar_reflection_by_rotation`). Its determinant is -1, so it flips facing.
+
+    Parameters
+    ----------
+    normal : (3,) float
+        The plane's normal, any nonzero length.
+    point : (3,) float
+        A point of the plane.
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
     """
     n = _unit_vector("normal", normal)
     p = finite_vector("point", point, 3)
@@ -142,6 +240,18 @@ def planar_reflection_by_rotation(normal, point) -> np.ndarray:
     Kept to show why :func:`planar_reflection` is the one to use: the rotation axis
     n x y vanishes at n = (0, -1, 0), so F is undefined there (ValueError) and loses
     accuracy as n approaches it.
+
+    Parameters
+    ----------
+    normal : (3,) float
+        The plane's normal, any nonzero length other than a multiple of (0, -1, 0).
+    point : (3,) float
+        A point of the plane.
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
     """
     n = _unit_vector("normal", normal)
     p = finite_vector("point", point, 3)
@@ -167,6 +277,18 @@ def projected_shadow(plane, light) -> np.ndarray:
     light it is the lecture's y = 0 matrix [[l_y, -l_x, 0, 0], [0, 0, 0, 0],
     [0, -l_z, l_y, 0], [0, -1, 0, l_y]]. A vertex at or above the light's height maps to
     w <= 0 (the "anti-shadow"), which clipping removes.
+
+    Parameters
+    ----------
+    plane : (4,) float
+        (n_x, n_y, n_z, d), n nonzero.
+    light : (4,) float
+        The light's homogeneous position, not zero.
+
+    Returns
+    -------
+    (4, 4) float64
+        The math matrix (column vectors).
     """
     p = finite_vector("plane", plane, 4)
     if not np.any(p[:3]):

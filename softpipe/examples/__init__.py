@@ -1,5 +1,7 @@
-"""Deprecated alias: the replays moved to :mod:`softpipe.lecture` (``softpipe.lecture.mirror``,
-``softpipe.lecture.shadow``). This name stays for one release."""
+"""Deprecated alias of the replays in :mod:`softpipe.lecture`: ``softpipe.examples.mirror``
+is :mod:`softpipe.lecture.mirror` and ``softpipe.examples.shadow`` is
+:mod:`softpipe.lecture.shadow`. Importing it warns (DeprecationWarning); it is kept for
+one release."""
 
 import sys
 import warnings

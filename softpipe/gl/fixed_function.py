@@ -127,7 +127,8 @@ void main() {
 """
 
 FIXED_FUNCTION_GLSL = GLSLProgram(FIXED_FUNCTION_VERTEX, FIXED_FUNCTION_FRAGMENT)
-"""What ``GLContext.draw`` runs when no program is given."""
+"""What ``draw`` runs on the GL device (:class:`softpipe.gl.GLDevice`) when no program
+is given."""
 
 
 def lighting_uniforms(lighting: Lighting) -> dict[str, object]:

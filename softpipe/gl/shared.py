@@ -2,11 +2,11 @@
 
 Creating a context costs about 0.1 s and every GL device only needs its own framebuffer
 object, so all of them share this one (made on first use). It is a 3.3+ core context;
-on these machines it is Mesa's llvmpipe. Each clear, draw or read of the twin makes it
-current on the calling thread and afterwards makes current again what was before
-(another library's EGL context, or none): between calls no thread holds it, so any
-thread may use the GLContexts, one call at a time (an EGL context is current on at most
-one thread).
+without a GPU driver it is Mesa's llvmpipe. Each clear, draw or read of a GL
+device makes it current on the calling thread and afterwards makes current again what
+was current before (another library's EGL context, or none): between calls no thread
+holds it, so any thread may use the GL devices, one call at a time (an EGL context is
+current on at most one thread).
 """
 
 from __future__ import annotations

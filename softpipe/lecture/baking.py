@@ -39,8 +39,29 @@ def _in_texture_space(vertex_program):
 def bake(mesh, program: Program, size: int, uniforms: Mapping[str, object] | None = None,
          textures: Mapping[str, object] | None = None, wrap: int = REPEAT) -> Texture2D:
     """``program``'s colours over ``mesh``'s texture space as a ``size`` x ``size``
-    Texture2D (LINEAR, ``wrap`` in s and t); ``uniforms`` and ``textures`` as for
-    ``Context.draw``."""
+    texture (module docstring).
+
+    Parameters
+    ----------
+    mesh : Mesh, trimesh.Trimesh or dict
+        Anything :func:`softpipe.as_mesh` takes, with texture coordinates (N, 2) that do
+        not overlap.
+    program : Program
+        Its vertex program runs as usual but for the clip position; its fragment
+        program's colours are stored.
+    size : int
+        The texture's side in texels.
+    uniforms, textures : mapping, optional
+        As for ``Context.draw``.
+    wrap : GL wrap enumerant
+        The texture's wrap mode in s and t (default REPEAT).
+
+    Returns
+    -------
+    Texture2D
+        (size, size, 4) float32 texels (HDR: unclamped), row 0 at t = 0, LINEAR filters;
+        texels the mesh does not cover hold (0, 0, 0, 1).
+    """
     if not isinstance(program, Program):
         raise TypeError(f"program: expected a softpipe.Program, got {type(program).__name__}")
     size = integer("size", size, 1)

@@ -20,7 +20,7 @@ from ..mesh import Mesh
 from ..shapes import checkered_floor
 
 SUN_DIRECTION = np.array([0.45, 0.6, -0.66]) / np.linalg.norm([0.45, 0.6, -0.66])
-"""Where the procedural environment's sun is (world space, unit)."""
+"""Where the procedural environment's sun is: (3,) float64, world space, unit length."""
 
 WALL_COLORS = {"+x": (0.85, 0.25, 0.2), "-x": (0.2, 0.8, 0.85),
                "+z": (0.3, 0.8, 0.3), "-z": (0.9, 0.8, 0.2)}

@@ -72,7 +72,18 @@ def drawFloor(ctx: sp.Context, plane=None) -> None:
 
 def plane_frame(normal, point) -> np.ndarray:
     """A rigid motion taking the plane y = 0 to the plane through ``point`` with
-    ``normal``: columns x', n, z' (an orthonormal basis around n) and the point."""
+    ``normal``: columns x', n, z' (an orthonormal basis around n) and the point.
+
+    Parameters
+    ----------
+    normal : (3,) float, any nonzero length
+    point : (3,) float
+
+    Returns
+    -------
+    (4, 4) float64
+        A math matrix (column vectors), for ``Context.mult_matrix``.
+    """
     n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
     helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
     z = np.cross(helper, n)
@@ -127,9 +138,20 @@ def ninja_mesh() -> sp.Mesh:
 
 def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None,
            plane=None) -> None:
-    """The listing. With ``culling``, CULL_FACE is on and the reflected pass culls FRONT;
-    ``model`` replaces the figure (drawNinja); ``plane`` = (normal, point) makes the
-    mirror that plane's square, reflected through M = planar_reflection(normal, point)."""
+    """The listing.
+
+    Parameters
+    ----------
+    ctx : Context
+        Set up by :func:`set_up_view` (or the caller's own camera and light state).
+    culling : bool
+        CULL_FACE on, and the reflected pass culls FRONT.
+    model : Mesh, optional
+        Replaces the figure (drawNinja).
+    plane : ((3,), (3,)) floats, optional
+        ``(normal, point)``: the mirror is that plane's square, reflected through
+        M = planar_reflection(normal, point) (for example :data:`TILTED_MIRROR`).
+    """
     if culling:
         ctx.enable(sp.CULL_FACE)
     ctx.disable(sp.DEPTH_TEST)                               # glDisable(GL_DEPTH_TEST);

@@ -60,7 +60,22 @@ def set_up_view(ctx: sp.Context, eye=(0.0, 160.0, 260.0), aspect: float | None =
 def shadow_matrix(light=LIGHT_POSITION, height: float = 0.0) -> np.ndarray:
     """shadowMat: projection onto the ground y = height (0 in the listing) from the
     light, as the C array ``GLfloat shadowMat[4][4]`` that glMultMatrixf reads column by
-    column."""
+    column.
+
+    Parameters
+    ----------
+    light : (4,) float
+        The light's homogeneous position (w = 1 a point light, 0 a directional one).
+    height : float
+        The ground plane's y.
+
+    Returns
+    -------
+    (4, 4) float64
+        The transpose of :func:`softpipe.transforms.projected_shadow`'s math matrix: row
+        k is GL's column k, so ``np.ravel`` of it is the column-major array
+        ``mult_matrix`` takes.
+    """
     return projected_shadow((0.0, 1.0, 0.0, -height), light).T.copy()
 
 
@@ -119,7 +134,17 @@ def _sphere(radius: float) -> sp.Mesh:
 
 
 def render_scene(ctx: sp.Context, light=LIGHT_POSITION, model: sp.Mesh | None = None) -> None:
-    """RenderScene, the listing's order; ``model`` replaces the jet."""
+    """RenderScene, the listing's order.
+
+    Parameters
+    ----------
+    ctx : Context
+        Set up by :func:`set_up_view`.
+    light : (4,) float
+        The light's position, world space (default :data:`LIGHT_POSITION`).
+    model : Mesh, optional
+        Replaces the jet.
+    """
     light = np.asarray(light, dtype=float)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)    # glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     DrawGround(ctx)                                          # DrawGround();
@@ -178,7 +203,8 @@ def _draw_lit_jet_and_light(ctx: sp.Context, light: np.ndarray, model: sp.Mesh |
 
 def render_scene_text_order(ctx: sp.Context, light=LIGHT_POSITION,
                             model: sp.Mesh | None = None) -> None:
-    """The lecture's text: ground, the shadow with the depth test off, then the rest."""
+    """The lecture's text: ground, the shadow with the depth test off, then the rest.
+    Parameters as for :func:`render_scene`."""
     light = np.asarray(light, dtype=float)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     DrawGround(ctx)
@@ -215,7 +241,8 @@ def render_scene_done_right(ctx: sp.Context, light=LIGHT_POSITION,
                             model: sp.Mesh | None = None) -> None:
     """The text's order, the shadow translucent, clipped to the ground by the stencil
     buffer and drawn once per pixel: the ground writes stencil 1, a shadow fragment
-    passes only where the stencil is 1 and zeroes it."""
+    passes only where the stencil is 1 and zeroes it. Parameters as for
+    :func:`render_scene`."""
     light = np.asarray(light, dtype=float)
     _ground_and_clipped_shadow(ctx, light, model)
     _draw_lit_jet_and_light(ctx, light, model)
@@ -226,7 +253,8 @@ class ShadowTexture:
     the jet (its model or rotation) or the ground moves (section 4: "better render it
     into a texture and redraw only when the light, the occluder or the receiver moves").
 
-    The texture is drawn by ``context_type`` (a softpipe Context or the GL twin) from
+    The texture is drawn on a Context with ``device`` (None: softpipe's pipeline;
+    :class:`softpipe.gl.GLDevice` for OpenGL, as ``Context(..., device=...)``) from
     straight above, an orthographic view of exactly the ground square: the ground writes
     stencil 1 and the projected jet is blended once per pixel where the stencil is 1, so
     the shadow is clipped to the receiver. It is read back with ``read_pixels_float``
@@ -234,14 +262,20 @@ class ShadowTexture:
     (i, j) is the ground point x = cx - h + (i + 1/2) 2h / size,
     z = cz + h - (j + 1/2) 2h / size, i.e. s = (x - cx + h) / 2h, t = (h - z + cz) / 2h.
     ``renders`` counts the renders.
+
+    Parameters
+    ----------
+    size : int
+        The texture's side in texels (default 1024).
+    device : device class or factory, optional
+        Passed to ``Context(size, size, device=device)``; None is softpipe's pipeline.
     """
 
-    def __init__(self, size: int = 1024, context_type: type[sp.Context] = sp.Context):
+    def __init__(self, size: int = 1024, device=None):
         self.size = integer("size", size, minimum=1)
-        if not (isinstance(context_type, type) and issubclass(context_type, sp.Context)):
-            raise TypeError(f"context_type: expected softpipe.Context or a subclass, "
-                            f"got {context_type!r}")
-        self.context_type = context_type
+        if device is not None and not callable(device):
+            raise TypeError(f"device: expected a device class or factory, got {device!r}")
+        self.device = device
         self.renders = 0
         self._pose: tuple | None = None
         self._model: sp.Mesh | None = None
@@ -249,8 +283,25 @@ class ShadowTexture:
 
     def texture(self, light=LIGHT_POSITION, model: sp.Mesh | None = None,
                 rotation=JET_ROTATION, centre=(0.0, 0.0, 0.0)) -> Texture2D:
-        """The ground texture for this light, jet model and rotation (degrees about x,
-        then y) and ground centre; rendered only when one of them changed."""
+        """The ground texture for this light, jet model, rotation and ground centre;
+        rendered only when one of them differs from the last call's.
+
+        Parameters
+        ----------
+        light : (4,) float
+            The light's position, world space.
+        model : Mesh, optional
+            Replaces the jet (compared by identity).
+        rotation : (2,) float
+            The jet's rotation, degrees about x, then y.
+        centre : (3,) float
+            The centre of the ground square.
+
+        Returns
+        -------
+        Texture2D
+            (size, size, 4) float32 texels, CLAMP_TO_EDGE, LINEAR, row 0 at t = 0.
+        """
         light = finite_vector("light", light, 4)
         rotation = tuple(finite_vector("rotation", rotation, 2))
         centre = tuple(finite_vector("centre", centre, 3))
@@ -262,7 +313,7 @@ class ShadowTexture:
         return self._texture
 
     def _render(self, light, model, rotation, centre) -> Texture2D:
-        ctx = self.context_type(self.size, self.size)
+        ctx = sp.Context(self.size, self.size, device=self.device)
         h = GROUND_HALF_SIZE
         ctx.matrix_mode(sp.PROJECTION)
         ctx.ortho(-h, h, -h, h, 0.5, 1.5)
@@ -287,8 +338,23 @@ def render_scene_cached(ctx: sp.Context, cache: ShadowTexture, light=LIGHT_POSIT
                         model: sp.Mesh | None = None, rotation=JET_ROTATION,
                         centre=(0.0, 0.0, 0.0)) -> None:
     """The text's order with the ground and its clipped shadow drawn as one texture from
-    ``cache`` (rendered again only when the light, the jet or the ground moved), then the
-    lit jet and the light."""
+    ``cache`` (rendered again only when the light, the jet or the ground moves), then the
+    lit jet and the light.
+
+    Parameters
+    ----------
+    ctx : Context
+        Set up by :func:`set_up_view`.
+    cache : ShadowTexture
+    light : (4,) float
+        The light's position, world space.
+    model : Mesh, optional
+        Replaces the jet.
+    rotation : (2,) float
+        The jet's rotation, degrees about x, then y.
+    centre : (3,) float
+        The centre of the ground square.
+    """
     light = np.asarray(light, dtype=float)
     texture = cache.texture(light, model, rotation, centre)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)

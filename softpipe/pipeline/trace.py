@@ -36,11 +36,16 @@ _COLOR_AFTER = _FIELD["color_after_r"]
 class Call:
     """One traced clear or draw.
 
-    index : its position among the traced calls (clears and draws), from 0.
-    name : ``"clear"`` or ``"draw"``, with the draw's label if it was given one.
-    state : the GL state that decides what the call does to a pixel, GL enumerants by
-        name: for a draw the stencil, depth and blend state, colour mask, culling, the
-        program and triangle count; for a clear its mask, clear values and write masks.
+    Attributes
+    ----------
+    index : int
+        Its position among the traced calls (clears and draws), from 0.
+    name : str
+        ``"clear"`` or ``"draw"``, with the draw's label if it was given one.
+    state : dict
+        The GL state that decides what the call does to a pixel, GL enumerants by name:
+        for a draw the stencil, depth and blend state, colour mask, culling, the program
+        and triangle count; for a clear its mask, clear values and write masks.
     """
 
     index: int
@@ -78,8 +83,16 @@ class Call:
 
 @dataclass(frozen=True)
 class ClearEvent:
-    """A glClear that touched the pixel: the buffer values after it (None for a depth or
-    stencil buffer that does not exist yet)."""
+    """A glClear that touched the pixel: the buffer values after it.
+
+    Attributes
+    ----------
+    call : Call
+    color_after : tuple of 4 ints (0..255), or of 4 floats in an HDR buffer
+    depth_after : float or None
+    stencil_after : int or None
+        None for a depth or stencil buffer that does not exist yet.
+    """
 
     call: Call
     color_after: tuple
@@ -91,20 +104,31 @@ class ClearEvent:
 class FragmentEvent:
     """One fragment of a draw at the pixel.
 
-    triangle : index into the drawn mesh's triangles, as the caller gave them (also for
-        a triangle that clipping cut into several).
-    barycentrics : (b0, b1, b2), perspective-correct weights of the triangle's corners
-        in the mesh's order at the pixel centre: the varyings are sum b_k v_k. Computed
-        exactly from the clip coordinates (homogeneous rasterization, Olano & Greer 1997).
-    depth : the fragment's window depth, as the depth test compared it.
-    program_color : what the fragment program returned, unclamped. The loop runs the
-        program only for fragments that pass and may write colour; for the others it is
-        run for the history alone, to show what the fragment would have written.
-    stencil_passed, depth_passed : the tests' outcomes; None where a test is disabled
-        (and the depth test is not reached after a stencil failure).
-    *_before, *_after : the buffer values at the pixel around this fragment; depth and
-        stencil are None where the draw does not use them. Colours are as stored: 0..255
-        integers, or floats in an HDR buffer.
+    Attributes
+    ----------
+    call : Call
+    triangle : int
+        Index into the drawn mesh's triangles, as the caller gave them (also for a
+        triangle that clipping cut into several).
+    barycentrics : tuple of 3 floats
+        (b0, b1, b2), perspective-correct weights of the triangle's corners in the mesh's
+        order at the pixel centre: the varyings are sum b_k v_k. Computed exactly from
+        the clip coordinates (homogeneous rasterization, Olano & Greer 1997).
+    depth : float
+        The fragment's window depth, as the depth test compared it.
+    program_color : tuple of 4 floats
+        What the fragment program returned, unclamped. The loop runs the program only
+        for fragments that pass and may write colour; for the others it is run for the
+        history alone, to show what the fragment would have written.
+    stencil_passed, depth_passed : bool or None
+        The tests' outcomes; None where a test is disabled (and the depth test is not
+        reached after a stencil failure).
+    stencil_before, stencil_after : int or None
+    depth_before, depth_after : float or None
+    color_before, color_after : tuple of 4
+        The buffer values at the pixel around this fragment; depth and stencil are None
+        where the draw does not use them. Colours are as stored: 0..255 integers, or
+        floats in an HDR buffer.
     """
 
     call: Call
@@ -123,7 +147,14 @@ class FragmentEvent:
 
 
 class PixelHistory(list):
-    """The events at pixel (x, y), oldest first; ``str()`` gives a table."""
+    """The events at pixel (x, y), oldest first; ``str()`` gives a table.
+
+    Parameters
+    ----------
+    x, y : int
+        The pixel, GL window coordinates (y up).
+    events : iterable of ClearEvent and FragmentEvent
+    """
 
     def __init__(self, x: int, y: int, events: Iterable = ()):
         super().__init__(events)

@@ -121,7 +121,26 @@ def bump_specular_exact(normalMapTexCoord, lightDirection, halfAngle, normalMapT
 def C8E1v_bumpWall(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str, object],
                    specular: bool = False) -> VertexOutput:
     """C8E1v_bumpWall: oPosition, oTexCoord, lightDirection = lightPosition - position.xyz;
-    with ``specular`` also the half-angle vector toward ``eyePosition``."""
+    with ``specular`` also the half-angle vector toward ``eyePosition``.
+
+    Parameters
+    ----------
+    attributes : mapping of str to ndarray
+        ``"position"`` (N, 4) float64 (object space = tangent space, w = 1);
+        ``"texcoord"`` (N, 2) where the mesh has it (else (0, 0)).
+    uniforms : mapping of str to object
+        ``modelViewProj`` (4, 4) (built in), ``lightPosition`` (3,) in object space;
+        with ``specular`` also ``eyePosition`` (3,), ``ambient``, ``diffuseColor`` (3,),
+        ``specularColor`` (3,), ``shininess`` >= 0.
+    specular : bool
+        The variant (module docstring); :func:`bump_program` binds it.
+
+    Returns
+    -------
+    VertexOutput
+        Clip positions (N, 4) float64; varyings ``normalMapTexCoord`` (N, 2),
+        ``lightDirection`` (N, 3) and with ``specular`` ``halfAngle`` (N, 3), unit length.
+    """
     light = read.array(uniforms, "lightPosition", (3,))
     position = attributes["position"]
     texcoord = attributes.get("texcoord")

@@ -90,7 +90,27 @@ def _fresnel_rows(i, n, fresnel, eta, bias, scale, power):
 def C7E5v_dispersion(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str, object],
                      fresnel: str = "empirical", per_fragment: bool = False) -> VertexOutput:
     """C7E5v_dispersion: R, the three T and the reflection factor per vertex; with
-    ``per_fragment`` I and N for the fragment program."""
+    ``per_fragment`` I and N for the fragment program.
+
+    Parameters
+    ----------
+    attributes : mapping of str to ndarray
+        ``"position"`` (N, 4) float64; ``"normal"`` (N, 3) where the mesh has it (else
+        (0, 0, 1)).
+    uniforms : mapping of str to object
+        ``modelViewProj`` (4, 4) (built in), ``modelToWorld`` (4, 4), ``eyePositionW``
+        (3,), ``etaRatio`` (3,) > 0, ``fresnelBias``, ``fresnelScale``,
+        ``fresnelPower`` >= 0.
+    fresnel, per_fragment
+        The variant (module docstring); :func:`dispersion_program` binds them.
+
+    Returns
+    -------
+    VertexOutput
+        Clip positions (N, 4) float64; varyings ``R``, ``TRed``, ``TGreen``, ``TBlue``
+        (N, 3) and ``reflectionFactor`` (N,), or with ``per_fragment`` ``I`` and ``N``
+        (N, 3).
+    """
     eta = read.array(uniforms, "etaRatio", (3,), positive=True)
     bias = read.scalar(uniforms, "fresnelBias")
     scale = read.scalar(uniforms, "fresnelScale")

@@ -32,10 +32,27 @@ def _unit(vectors: np.ndarray) -> np.ndarray:
 
 def lit_colors(eye_positions: np.ndarray, eye_normals: np.ndarray,
                vertex_colors: np.ndarray, lighting: Lighting) -> np.ndarray:
-    """GL 1.x lighting of N vertices: (N, 4) eye positions, (N, 3) normals -> (N, 4) RGBA.
+    """GL 1.x lighting of N vertices (the module docstring's equation), in eye space.
 
     Material and light terms that do not vary per vertex stay (3,) vectors and
     broadcast; a directional light's L and h are one vector for all vertices.
+
+    Parameters
+    ----------
+    eye_positions : (N, 4) float64
+        Homogeneous eye-space positions (read only for positional lights).
+    eye_normals : (N, 3) float64
+        Eye-space normals, used as given (a zero normal gets no diffuse or specular).
+    vertex_colors : (N, 4) float64
+        RGBA per vertex: the ambient and diffuse material with ``COLOR_MATERIAL`` on,
+        else unused.
+    lighting : softpipe.state.Lighting
+        The lights, material and light model.
+
+    Returns
+    -------
+    (N, 4) float64
+        RGBA clamped to [0, 1]; alpha is the diffuse material's.
     """
     material = lighting.material
     if lighting.color_material:       # glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)
@@ -82,7 +99,23 @@ def lit_colors(eye_positions: np.ndarray, eye_normals: np.ndarray,
 
 def fixed_function_vertex(attributes: Mapping[str, np.ndarray],
                           uniforms: Mapping[str, object]) -> VertexOutput:
-    """glVertex through modelview and projection, glColor or GL 1.x lighting per vertex."""
+    """glVertex through modelview and projection, glColor or GL 1.x lighting per vertex.
+
+    Parameters
+    ----------
+    attributes : mapping of str to ndarray
+        ``"position"`` (N, 4) float64; where the mesh has them ``"normal"`` (N, 3)
+        (else GL's current normal (0, 0, 1)) and ``"color"`` (N, 4) (else the uniform
+        ``color``).
+    uniforms : mapping of str to object
+        The built-ins: ``modelView``, ``modelViewProj`` (4, 4), ``normalMatrix`` (3, 3),
+        ``color`` (4,) and ``lighting`` (:class:`softpipe.state.Lighting`).
+
+    Returns
+    -------
+    VertexOutput
+        Clip positions (N, 4) float64 and the varying ``color`` (N, 4) float64.
+    """
     position = attributes["position"]
     n = len(position)
     colors = attributes.get("color")

@@ -27,7 +27,13 @@ class GLSLProgram:
     """A GLSL 330 core vertex shader and fragment shader. Its vertex shader reads the mesh
     attributes under the names ``Mesh.attributes`` gives them (``position`` vec4,
     ``normal`` vec3, ``texcoord`` vec2, ``color`` vec4); its uniforms are set by name
-    (:mod:`softpipe.gl.program`)."""
+    (:mod:`softpipe.gl.program`).
+
+    Parameters
+    ----------
+    vertex_source, fragment_source : str
+        The two shaders' full source text, ``#version`` line included (not empty).
+    """
 
     vertex_source: str
     fragment_source: str

@@ -31,7 +31,16 @@ from .glsl import GLSLProgram
 
 @dataclass(frozen=True)
 class VertexOutput:
-    """What a vertex program returns: clip positions (N, 4) and varyings name -> (N, k)."""
+    """What a vertex program returns.
+
+    Parameters
+    ----------
+    position : (N, 4) float array
+        Clip-space positions, one per vertex.
+    varyings : mapping of str to (N, k) or (N,) float arrays
+        Per-vertex values to interpolate, by name; only those the fragment program
+        declares are read, and each must have the declared k (1..16) columns.
+    """
 
     position: np.ndarray
     varyings: Mapping[str, np.ndarray] = field(default_factory=dict)
@@ -123,6 +132,24 @@ def fragment_program(varyings: Mapping[str, int] | None = None,
     ``uniforms`` is a tuple of names, or a mapping of names to the shapes the program
     indexes (``{"etaRatio": (3,), "fresnelPower": ()}``): ``draw`` then refuses any other
     shape before the loop runs, since compiled code reads ``etaRatio[2]`` unchecked.
+
+    Parameters
+    ----------
+    varyings : mapping of str to int, optional
+        Varying name -> number of float64 components (1..16); each arrives as a tuple.
+    uniforms : tuple of str, or mapping of str to tuple of int
+        Uniform names, or names -> required shapes (``()`` a scalar).
+    textures : tuple of str
+        Texture names; each arrives as its texture's sampler tuple.
+    derivatives : tuple of str
+        Varyings whose ``NAME_dx``, ``NAME_dy`` (tuples of the same length) the program
+        also receives.
+
+    Returns
+    -------
+    callable
+        A decorator: the function (parameters in the order varyings, derivatives,
+        uniforms, textures; returning (r, g, b, a)) -> :class:`FragmentProgram`.
     """
     def wrap(function: Callable) -> FragmentProgram:
         declared = uniforms if isinstance(uniforms, Mapping) else tuple(uniforms)
@@ -136,9 +163,15 @@ class Program:
     """A vertex program and a fragment program, drawn together by ``Context.draw``, and
     optionally the same pair in GLSL for the GL device.
 
-    vertex : the NumPy vertex program, ``vertex(attributes, uniforms) -> VertexOutput``.
-    fragment : the Numba fragment program (:func:`fragment_program`).
-    glsl : the GLSL twin (:class:`~softpipe.programs.glsl.GLSLProgram`) that
+    Parameters
+    ----------
+    vertex : callable(attributes, uniforms) -> VertexOutput
+        The NumPy vertex program: ``attributes`` maps names to (N, k) float64 arrays
+        (module docstring), and it returns clip positions (N, 4) and varyings (N, k).
+    fragment : FragmentProgram
+        The Numba fragment program (:func:`fragment_program`).
+    glsl : GLSLProgram or None
+        The GLSL twin (:class:`~softpipe.programs.glsl.GLSLProgram`) that
         :class:`softpipe.gl.GLDevice` draws, or None for a program softpipe alone runs.
         The lecture's programs carry theirs, written beside their Numba code.
     """

@@ -49,7 +49,25 @@ def C7E4f_refraction(texCoord, T, texCoord_dx, texCoord_dy, transmittance, decal
 
 def C7E3v_refraction(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str, object],
                      formula: str = "cg") -> VertexOutput:
-    """C7E3v_refraction: oPosition, oTexCoord and T of the normalized I per vertex."""
+    """C7E3v_refraction: oPosition, oTexCoord and T of the normalized I per vertex.
+
+    Parameters
+    ----------
+    attributes : mapping of str to ndarray
+        ``"position"`` (N, 4) float64; ``"normal"`` (N, 3) and ``"texcoord"`` (N, 2)
+        where the mesh has them (else (0, 0, 1) and (0, 0)).
+    uniforms : mapping of str to object
+        ``modelViewProj`` (4, 4) (built in), ``modelToWorld`` (4, 4), ``eyePositionW``
+        (3,), ``transmittance``, and ``etaRatio`` (> 0) or, for "small_angle",
+        ``smallAngleC``.
+    formula : "cg", "slide" or "small_angle"
+        T's formula (module docstring); :func:`refraction_program` binds it.
+
+    Returns
+    -------
+    VertexOutput
+        Clip positions (N, 4) float64; varyings ``texCoord`` (N, 2) and ``T`` (N, 3).
+    """
     read.scalar(uniforms, "transmittance")
     if formula == "small_angle":
         ratio = read.scalar(uniforms, "smallAngleC")

@@ -29,7 +29,18 @@ STENCIL_PALETTE = _palette()
 
 
 def stencil_image(stencil: np.ndarray) -> np.ndarray:
-    """(H, W) uint8 stencil values -> (H, W, 3) uint8 through :data:`STENCIL_PALETTE`."""
+    """Stencil values as colours, through :data:`STENCIL_PALETTE`.
+
+    Parameters
+    ----------
+    stencil : (H, W) uint8
+        As ``Context.read_stencil`` returns it.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        RGB; 0 is black.
+    """
     stencil = np.asarray(stencil)
     if stencil.ndim != 2 or stencil.dtype != np.uint8:
         raise ValueError(f"stencil: expected an (H, W) uint8 array, got {stencil.dtype} "
@@ -38,9 +49,23 @@ def stencil_image(stencil: np.ndarray) -> np.ndarray:
 
 
 def depth_image(depth: np.ndarray, window: tuple[float, float] | None = None) -> np.ndarray:
-    """(H, W) window depth -> (H, W, 3) uint8 grey: ``window[0]`` black, ``window[1]``
-    white, linear between and clamped. The default window runs from the nearest depth to
-    1.0 (a perspective depth buffer is mostly near 1: a fixed 0..1 looks all white)."""
+    """Window depth as grey: ``window[0]`` black, ``window[1]`` white, linear between and
+    clamped. The default window runs from the nearest depth to 1.0 (a perspective depth
+    buffer is mostly near 1: a fixed 0..1 looks all white).
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        As ``Context.read_depth`` returns it.
+    window : (float, float), optional
+        The depths shown black and white (:func:`depth_window` of several buffers to
+        share one scale).
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        RGB grey.
+    """
     depth = np.asarray(depth, dtype=np.float64)
     if depth.ndim != 2:
         raise ValueError(f"depth: expected an (H, W) array, got shape {depth.shape}")
@@ -57,9 +82,24 @@ def depth_window(depths: Sequence[np.ndarray]) -> tuple[float, float]:
 
 def snapshot_strip(steps: Sequence[Step], buffers: Sequence[str] = BUFFERS,
                    gap: int = 4) -> np.ndarray:
-    """One (H', W', 3) uint8 image of the steps that have snapshots: a column per step,
-    a row per buffer in ``buffers`` (any of "color", "depth", "stencil"), ``gap``
-    white pixels between them. Depth shares one grey scale (:func:`depth_window`)."""
+    """One image of the steps that have snapshots: a column per step, a row per buffer in
+    ``buffers``, ``gap`` white pixels between them. Depth shares one grey scale
+    (:func:`depth_window`).
+
+    Parameters
+    ----------
+    steps : sequence of Step
+        A :class:`~softpipe.teaching.Recorder`'s ``steps``; those without a snapshot are
+        left out.
+    buffers : sequence of "color", "depth", "stencil"
+    gap : int
+        White pixels between tiles (>= 0).
+
+    Returns
+    -------
+    (R H + (R - 1) gap, C W + (C - 1) gap, 3) uint8
+        RGB, top row first, for R buffers and C shown steps of H x W pixels.
+    """
     unknown = [b for b in buffers if b not in BUFFERS]
     if unknown or not buffers:
         raise ValueError(f"buffers: expected some of {BUFFERS}, got {tuple(buffers)}")
@@ -79,7 +119,8 @@ def snapshot_strip(steps: Sequence[Step], buffers: Sequence[str] = BUFFERS,
 
 def save_strip(path, steps: Sequence[Step], buffers: Sequence[str] = BUFFERS,
                gap: int = 4) -> None:
-    """Write :func:`snapshot_strip` as a PNG through imageio."""
+    """Write :func:`snapshot_strip` of ``steps`` (same parameters) to ``path`` as a PNG,
+    through imageio."""
     import imageio.v3 as iio
     iio.imwrite(path, snapshot_strip(steps, buffers, gap))
 

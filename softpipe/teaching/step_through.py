@@ -1,5 +1,5 @@
-"""Step-through: run any sequence of Context calls (a lecture listing, a replay from
-``examples/``) through a :class:`Recorder` and keep, after each call or after chosen
+"""Step-through: run any sequence of Context calls (a lecture listing, a replay of
+:mod:`softpipe.lecture`) through a :class:`Recorder` and keep, after each call or after chosen
 ones, the colour, depth and stencil buffers with the call's name and arguments.
 
     rec = Recorder(sp.Context(320, 240))
@@ -30,11 +30,24 @@ from ..pipeline.trace import buffer_bits
 
 @dataclass(frozen=True)
 class Step:
-    """One recorded call: its position in the sequence (from 0), name, arguments, and the
-    buffers after it (None where this call was not chosen for a snapshot).
+    """One recorded call: its position in the sequence, name, arguments, and the buffers
+    after it.
 
-    color : (H, W, 4) uint8, depth : (H, W) float32, stencil : (H, W) uint8, all top
-    row first, as ``read_pixels``, ``read_depth`` and ``read_stencil`` return them.
+    Attributes
+    ----------
+    index : int
+        The call's position among the recorded calls, from 0.
+    name : str
+        The Context method called.
+    args : tuple
+    kwargs : dict
+        The call's arguments, kept by reference.
+    color : (H, W, 4) uint8 or None
+    depth : (H, W) float32 or None
+    stencil : (H, W) uint8 or None
+        The buffers after the call, top row first, as ``read_pixels``, ``read_depth``
+        and ``read_stencil`` return them (read-only); None where this call was not
+        chosen for a snapshot.
     """
 
     index: int
@@ -59,9 +72,14 @@ class Step:
 class Recorder:
     """A Context that records its calls.
 
-    ``snapshot`` chooses the calls whose buffers are kept: True (every call), a
-    collection of method names (``{"clear", "draw"}``), or a function of the Step
-    (without buffers) returning a bool. ``steps`` lists every call either way.
+    Parameters
+    ----------
+    ctx : Context
+        The Context every call goes to.
+    snapshot : bool, collection of str, or callable(Step) -> bool
+        Which calls keep their buffers: True (every call), False (none), a collection of
+        method names (``{"clear", "draw"}``), or a function of the Step (without
+        buffers). ``steps`` lists every call either way.
     """
 
     def __init__(self, ctx, snapshot: bool | Collection[str] | Callable[[Step], bool] = True):
@@ -131,7 +149,7 @@ def _argument(method: str, position: int | str, value) -> str:
         parameter = names[position] if position < len(names) else ""
     if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
         if method == "clear" and parameter == "mask" and value:
-            return " | ".join(buffer_bits(value))        # clear() refused any other bits
+            return " | ".join(buffer_bits(value))        # clear() refuses any other bits
         if parameter in _ENUM_PARAMETERS and int(value) in gl.NAMES:
             return gl.NAMES[int(value)]
         return repr(int(value))

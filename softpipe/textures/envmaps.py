@@ -1,12 +1,14 @@
-"""Environment maps made by softpipe itself, conversions between the three kinds, and
-the normalization cube map of the bump-mapping program.
+"""Conversions between the three kinds of environment map, the directions of their
+texel centres, and the normalization cube map of the bump-mapping program.
 
-The lecture (LECTURE.md section 1, "Környezet leképezés") names three maps:
+The lecture (section 1, "Környezet leképezés") names three maps:
 
 - the **cube map** (1b): "camera at the centre of a cube, the environment projected onto
-  the six faces; any renderer can produce it in real time". :func:`render_cube_map`
-  renders the six faces with the pipeline, with 90-degree frusta oriented by the GL face
-  table (GL 4.6 section 8.13, table 8.19 "Selection of cube map images");
+  the six faces; any renderer can produce it in real time".
+  :func:`softpipe.lecture.render_cube_map` renders the six faces with the pipeline
+  (it draws, so it sits above the Context), with 90-degree frusta oriented by the GL
+  face table (GL 4.6 section 8.13, table 8.19 "Selection of cube map images"), whose
+  cameras are :data:`FACE_AXES` here;
 - the **lat-long** map of Blinn and Newell (1a, "szélességi-hosszúsági leképezés"):
   :func:`cube_to_latlong` and :func:`latlong_to_cube`;
 - the **sphere map** (1c, "gömbtérkép"): "for synthetic scenes made by ray tracing or by
@@ -60,6 +62,11 @@ off GL's face table (:func:`cube_direction`, its inverse): a direction on face f
 def cube_texel_directions(size: int) -> np.ndarray:
     """Unit directions of the texel centres of a cube map with ``size`` x ``size`` faces.
 
+    Parameters
+    ----------
+    size : int
+        The faces' side in texels (>= 1).
+
     Returns
     -------
     (6, size, size, 3) float64
@@ -89,6 +96,11 @@ def latlong_directions(width: int, height: int) -> np.ndarray:
     The inverse of :func:`latlong_coords` (rho = arccos(-r_z) = pi v, phi =
     atan2(r_y, r_x) = 2 pi u): ``r = (sin rho cos phi, sin rho sin phi, -cos rho)``.
 
+    Parameters
+    ----------
+    width, height : int
+        The map's size in texels (>= 1 each).
+
     Returns
     -------
     (height, width, 3) float64
@@ -114,10 +126,16 @@ def _per_direction(coords, directions):
 
 
 def cube_to_latlong(cube: CubeMap, width: int, height: int) -> Texture2D:
-    """Resample a cube map into a Blinn-Newell lat-long map (LECTURE.md 1a).
+    """Resample a cube map into a Blinn-Newell lat-long map (slide 1a).
 
     Each texel is ``cube.sample`` (the cube's own filters) of its centre's direction
     (:func:`latlong_directions`).
+
+    Parameters
+    ----------
+    cube : CubeMap
+    width, height : int
+        The lat-long map's size in texels.
 
     Returns
     -------
@@ -136,10 +154,22 @@ def cube_to_latlong(cube: CubeMap, width: int, height: int) -> Texture2D:
 def latlong_to_cube(latlong, size: int) -> CubeMap:
     """Resample a lat-long map into a cube map of ``size`` x ``size`` faces.
 
-    ``latlong`` is a :class:`Texture2D` (sampled with its own wrap modes and filters) or
-    an (H, W, C) image, row 0 at v = 0, which is sampled with REPEAT in u,
-    CLAMP_TO_EDGE in v and LINEAR filtering. Each cube texel is the lat-long map at
-    :func:`latlong_coords` of its centre's direction (:func:`cube_texel_directions`).
+    Each cube texel is the lat-long map at :func:`latlong_coords` of its centre's
+    direction (:func:`cube_texel_directions`).
+
+    Parameters
+    ----------
+    latlong : Texture2D, or (H, W) or (H, W, C) array
+        A Texture2D is sampled with its own wrap modes and filters; an image (C in 1..4,
+        uint8 or float, row 0 at v = 0) with REPEAT in u, CLAMP_TO_EDGE in v and LINEAR
+        filtering.
+    size : int
+        The cube's faces' side in texels.
+
+    Returns
+    -------
+    CubeMap
+        Faces (6, size, size, 4) float32, LINEAR filters, not seamless.
     """
     texture = latlong if isinstance(latlong, Texture2D) else latlong_texture(latlong)
     directions = cube_texel_directions(size).reshape(-1, 3)
@@ -154,7 +184,7 @@ VIEW_RAY = np.array([0.0, 0.0, -1.0])
 
 
 def _reflect(incident: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """reflect(I, N) = I - 2 N (N.I) over the last axis (LECTURE.md 1b)."""
+    """reflect(I, N) = I - 2 N (N.I) over the last axis (slide 1b)."""
     return incident - 2.0 * np.sum(normal * incident, axis=-1, keepdims=True) * normal
 
 
@@ -174,6 +204,11 @@ def sphere_map_directions(size: int) -> np.ndarray:
     half-way between r and the eye direction) and ``r = reflect((0, 0, -1), n)``.
     Texel centres outside the unit disk (n_x^2 + n_y^2 > 1) get r = (0, 0, -1), the limit
     at the rim and what an orthographic camera sees past the ball.
+
+    Parameters
+    ----------
+    size : int
+        The map's side in texels (>= 1).
 
     Returns
     -------
@@ -197,11 +232,19 @@ def cube_to_sphere_map(cube: CubeMap, size: int, basis=None) -> Texture2D:
     """Project a cube map's images onto the sphere: a ``size`` x ``size`` sphere map.
 
     Each texel is ``cube.sample`` of :func:`sphere_map_directions`, taken out of the sphere
-    map's basis: ``basis`` is the (3, 3) matrix with rows (h, u, f) (LECTURE.md 1c: right,
+    map's basis: ``basis`` is the (3, 3) matrix with rows (h, u, f) (slide 1c: right,
     up, and f from the sphere toward the viewer the map is made for; GL's view matrix's
     upper 3x3), so a map direction d stands for the cube direction B^T d. The default,
     the identity, is the map for a viewer on +z. Texels outside the unit disk hold the
     cube's colour along B^T (0, 0, -1) (see there).
+
+    Parameters
+    ----------
+    cube : CubeMap
+    size : int
+        The sphere map's side in texels.
+    basis : (3, 3) float array, optional
+        Rows h, u, f of the viewer the map is made for; None is the identity.
 
     Returns
     -------
@@ -227,6 +270,15 @@ def sphere_map_by_ray_tracing(environment_lookup: Callable[[np.ndarray], np.ndar
     continues as ``reflect(d, n)``; a ray that misses continues along d. Each ray's
     colour is ``environment_lookup(directions (M, 3)) -> (M, 3 or 4)`` (e.g.
     ``cube.sample``); a texel averages ``samples`` x ``samples`` stratified rays.
+
+    Parameters
+    ----------
+    environment_lookup : callable((M, 3) float64 unit directions) -> (M, 3) or (M, 4) floats
+        The colour seen along each reflected (or missing) ray.
+    size : int
+        The map's side in texels.
+    samples : int
+        Rays per texel along each axis (>= 1).
 
     Returns
     -------
@@ -262,7 +314,20 @@ def sphere_map_to_cube(sphere: Texture2D, size: int) -> CubeMap:
     """Resample a sphere map into a cube map of ``size`` x ``size`` faces: each cube texel
     is the sphere map (its own filters) at :func:`sphere_map_coords` of its centre's
     direction. Directions near (0, 0, -1) come from the thin ring at the rim, where one
-    texel covers a large solid angle: the cube is blurred there."""
+    texel covers a large solid angle: the cube is blurred there.
+
+    Parameters
+    ----------
+    sphere : Texture2D
+        A sphere map, row 0 at t = 0 (as :func:`cube_to_sphere_map` makes it).
+    size : int
+        The cube's faces' side in texels.
+
+    Returns
+    -------
+    CubeMap
+        Faces (6, size, size, 4) float32, LINEAR filters, not seamless.
+    """
     if not isinstance(sphere, Texture2D):
         raise TypeError(f"sphere: expected a Texture2D, got {type(sphere).__name__}")
     directions = cube_texel_directions(size).reshape(-1, 3)
@@ -272,13 +337,25 @@ def sphere_map_to_cube(sphere: Texture2D, size: int) -> CubeMap:
 
 # -- normalization cube map ----------------------------------------------------------
 def normalization_cube_map(size: int, quantize: bool = True) -> CubeMap:
-    """The normalization cube map of C8E2f_bumpSurf (LECTURE.md section 2).
+    """The normalization cube map of C8E2f_bumpSurf (the lecture's section 2).
 
     Each texel holds its centre's unit direction v as ``(v + 1)/2`` in RGB (alpha 1),
     so ``expand(texCUBE(normalizeCube, L).xyz) = 2 rgb - 1`` is L normalized, to within
     a texel's angle. With ``quantize`` (default) the values are rounded to multiples of
     1/255, as an RGBA8 texture of the GL twin stores them (each decoded component is
     then within 1/255 of the exact one).
+
+    Parameters
+    ----------
+    size : int
+        The faces' side in texels.
+    quantize : bool
+        Round the stored values to multiples of 1/255.
+
+    Returns
+    -------
+    CubeMap
+        Faces (6, size, size, 4) float32, LINEAR filters, not seamless.
     """
     directions = cube_texel_directions(size)
     rgb = (directions + 1.0) * 0.5

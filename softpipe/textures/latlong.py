@@ -36,6 +36,19 @@ def latlong_coords(rx, ry, rz):
 @njit(cache=True)
 def texture_latlong(sampler, rx, ry, rz):
     """The lat-long map's colour along r: level 0 at :func:`latlong_coords` with the
-    magnification filter (lambda 0). Returns (r, g, b, a)."""
+    magnification filter (lambda 0).
+
+    Parameters
+    ----------
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+        The :meth:`~softpipe.textures.Texture2D.sampler` tuple of a lat-long map
+        (:func:`softpipe.textures.latlong_texture`).
+    rx, ry, rz : float
+        The direction, any length.
+
+    Returns
+    -------
+    (r, g, b, a) : tuple of 4 floats
+    """
     u, v = latlong_coords(rx, ry, rz)
     return sample_face(sampler, 0, u, v, 0.0)

@@ -41,16 +41,43 @@ def _encoded(bu: np.ndarray, bv: np.ndarray, **texture_options) -> Texture2D:
 
 
 def normal_map_from_offsets(bu, bv, **texture_options) -> Texture2D:
-    """Variant 1: (H, W) signed offsets ``bu``, ``bv`` -> the map of normalize(b_u, b_v, 1).
-    ``texture_options`` go to :class:`Texture2D` (default REPEAT, LINEAR)."""
+    """Variant 1: signed offsets ``bu``, ``bv`` -> the map of normalize(b_u, b_v, 1).
+
+    Parameters
+    ----------
+    bu, bv : (H, W) float arrays
+        The offsets along u (+s) and v (+t) per texel, row 0 at t = 0.
+    **texture_options
+        Passed to :class:`Texture2D` (default REPEAT, LINEAR).
+
+    Returns
+    -------
+    Texture2D
+        (H, W, 4) float32 texels: ``(n + 1) / 2`` in RGB, alpha 1.
+    """
     bu = float_array("bu", bu, (None, None)).astype(np.float64)
     bv = float_array("bv", bv, bu.shape).astype(np.float64)
     return _encoded(bu, bv, **texture_options)
 
 
 def normal_map_from_height(height, scale: float = 1.0, **texture_options) -> Texture2D:
-    """Variant 2: an (H, W) height field -> its normal map by the column and row
-    differences (module docstring); ``scale`` is the height of one unit of h in texels."""
+    """Variant 2: a height field -> its normal map by the column and row differences
+    (module docstring).
+
+    Parameters
+    ----------
+    height : (H, W) float array
+        The height h per texel, row 0 at t = 0.
+    scale : float
+        The height of one unit of h, in texels.
+    **texture_options
+        Passed to :class:`Texture2D` (default REPEAT, LINEAR).
+
+    Returns
+    -------
+    Texture2D
+        (H, W, 4) float32 texels: ``(n + 1) / 2`` in RGB, alpha 1.
+    """
     height = float_array("height", height, (None, None)).astype(np.float64)
     scale = finite_scalar("scale", scale)
     with np.errstate(over="ignore", invalid="ignore"):

@@ -228,7 +228,21 @@ def scale_factor(s_dx, t_dx, s_dy, t_dy, width, height):
 def texture_2d(sampler, s, t, s_dx, t_dx, s_dy, t_dy):
     """GLSL ``texture(sampler2D, vec2(s, t))`` given the coordinates' screen-space
     derivatives (a fragment program's ``uv_dx``, ``uv_dy``): lambda from them at level 0,
-    then GL's magnification/minification rules. Returns (r, g, b, a)."""
+    then GL's magnification/minification rules.
+
+    Parameters
+    ----------
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+        A texture's :meth:`~softpipe.textures.Texture2D.sampler` tuple (module docstring).
+    s, t : float
+        Texture coordinates (any value: NaN and inf are defined, module docstring).
+    s_dx, t_dx, s_dy, t_dy : float
+        d(s, t)/dx and d(s, t)/dy in window pixels.
+
+    Returns
+    -------
+    (r, g, b, a) : tuple of 4 floats
+    """
     levels = sampler[1]
     lod = scale_factor(s_dx, t_dx, s_dy, t_dy, levels[0, 2], levels[0, 1])
     return sample_face(sampler, 0, s, t, lod)
@@ -236,7 +250,22 @@ def texture_2d(sampler, s, t, s_dx, t_dx, s_dy, t_dy):
 
 @njit(cache=True)
 def texture_2d_lod(sampler, s, t, lod):
-    """GLSL ``textureLod(sampler2D, vec2(s, t), lod)``: lambda given. Returns (r, g, b, a)."""
+    """GLSL ``textureLod(sampler2D, vec2(s, t), lod)``: lambda given.
+
+    Parameters
+    ----------
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+        A texture's :meth:`~softpipe.textures.Texture2D.sampler` tuple (module docstring).
+    s, t : float
+        Texture coordinates.
+    lod : float
+        lambda; at or below the switch-over c (module docstring), or NaN, level 0 is
+        magnified.
+
+    Returns
+    -------
+    (r, g, b, a) : tuple of 4 floats
+    """
     return sample_face(sampler, 0, s, t, lod)
 
 
@@ -357,7 +386,21 @@ def seamless_linear(sampler, face, level, s, t):
 @njit(cache=True)
 def texture_cube_lod(sampler, rx, ry, rz, lod):
     """GLSL ``textureLod(samplerCube, r, lod)``: the face and (s, t) by
-    :func:`cube_face`, then that face filtered at lambda ``lod``. Returns (r, g, b, a)."""
+    :func:`cube_face`, then that face filtered at lambda ``lod``.
+
+    Parameters
+    ----------
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+        A :meth:`~softpipe.textures.CubeMap.sampler` tuple.
+    rx, ry, rz : float
+        The direction, any length (the zero vector reads +Z's centre).
+    lod : float
+        lambda.
+
+    Returns
+    -------
+    (r, g, b, a) : tuple of 4 floats
+    """
     face, s, t = cube_face(rx, ry, rz)
     return sample_face(sampler, face, s, t, lod)
 
@@ -365,5 +408,17 @@ def texture_cube_lod(sampler, rx, ry, rz, lod):
 @njit(cache=True)
 def texture_cube(sampler, rx, ry, rz):
     """GLSL ``textureLod(samplerCube, r, 0.0)``: level 0 with the magnification filter
-    (lambda = 0), the lookup of the lecture's texCUBE. Returns (r, g, b, a)."""
+    (lambda = 0), the lookup of the lecture's texCUBE.
+
+    Parameters
+    ----------
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+        A :meth:`~softpipe.textures.CubeMap.sampler` tuple.
+    rx, ry, rz : float
+        The direction, any length (the zero vector reads +Z's centre).
+
+    Returns
+    -------
+    (r, g, b, a) : tuple of 4 floats
+    """
     return texture_cube_lod(sampler, rx, ry, rz, 0.0)

@@ -75,7 +75,20 @@ def _face(name: str, image: np.ndarray, size: int | None, channels: int | None) 
 def load_cube_map(paths: Sequence[str | PathLike], **cube_options) -> CubeMap:
     """A cube map from six square image files of one size, in GL order +X, -X, +Y, -Y,
     +Z, -Z; each file's top row is the face's row 0 (t = 0), unflipped, as GL programs
-    upload face files (module docstring). ``cube_options`` go to :class:`CubeMap`."""
+    upload face files (module docstring).
+
+    Parameters
+    ----------
+    paths : sequence of 6 paths
+        Square images of one size and channel count (any format imageio reads).
+    **cube_options
+        ``min_filter``, ``mag_filter``, ``seamless``: passed to :class:`CubeMap`.
+
+    Returns
+    -------
+    CubeMap
+        Faces (6, N, N, 4) float32 (8- and 16-bit files scaled to [0, 1]).
+    """
     if isinstance(paths, (str, PathLike)) or not isinstance(paths, Sequence):
         raise TypeError("paths: expected a sequence of six image paths")
     if len(paths) != 6:
@@ -119,7 +132,20 @@ def cross_layout(width: int, height: int, name: str = "cross") -> tuple[str, int
 
 def load_cross(path: str | PathLike, **cube_options) -> CubeMap:
     """A cube map from one horizontal (4:3) or vertical (3:4) cross image, laid out as
-    :data:`CROSS_CELLS` says. ``cube_options`` go to :class:`CubeMap`."""
+    :data:`CROSS_CELLS` says.
+
+    Parameters
+    ----------
+    path : path of an image file
+        (3N, 4N) or (4N, 3N) pixels, top row first.
+    **cube_options
+        Passed to :class:`CubeMap`.
+
+    Returns
+    -------
+    CubeMap
+        Faces (6, N, N, 4) float32.
+    """
     image = read_image("path", path)
     layout, size = cross_layout(image.shape[1], image.shape[0], "path")
     faces = np.stack([image[r * size:(r + 1) * size, c * size:(c + 1) * size]
@@ -131,6 +157,12 @@ def load_cross(path: str | PathLike, **cube_options) -> CubeMap:
 
 def cube_to_cross(cube: CubeMap, layout: str = "horizontal") -> np.ndarray:
     """The cube's faces as a cross image (the inverse of :func:`load_cross`).
+
+    Parameters
+    ----------
+    cube : CubeMap
+        Its level-0 faces, N x N.
+    layout : "horizontal" or "vertical"
 
     Returns
     -------
@@ -152,7 +184,20 @@ def cube_to_cross(cube: CubeMap, layout: str = "horizontal") -> np.ndarray:
 def load_latlong(path: str | PathLike, **filters) -> Texture2D:
     """A lat-long map from one image file: its top row is row 0 (v = 0, the pole
     r = (0, 0, -1)), as :func:`~softpipe.textures.envmaps.cube_to_latlong` lays it out;
-    REPEAT in u, CLAMP_TO_EDGE in v. ``filters``: ``min_filter``, ``mag_filter``."""
+    REPEAT in u, CLAMP_TO_EDGE in v.
+
+    Parameters
+    ----------
+    path : path of an image file
+        (H, W) grey, grey-alpha, RGB or RGBA.
+    **filters
+        ``min_filter``, ``mag_filter`` (default LINEAR).
+
+    Returns
+    -------
+    Texture2D
+        (H, W, 4) float32 texels, the file's top row first.
+    """
     return latlong_texture(read_image("path", path), **filters)
 
 
@@ -161,8 +206,20 @@ def load_decal(path: str | PathLike, flip: bool = True, **texture_options) -> Te
 
     With ``flip`` (default) the picture's bottom row becomes t = 0, so it shows upright
     under texcoords with (0, 0) at the picture's lower left (OBJ and trimesh UVs);
-    ``flip=False`` keeps the file's top row at t = 0. ``texture_options`` go to
-    :class:`Texture2D` (wrap modes, filters; its defaults otherwise).
+    ``flip=False`` keeps the file's top row at t = 0.
+
+    Parameters
+    ----------
+    path : path of an image file
+    flip : bool
+        Store the picture's bottom row as row 0 (t = 0).
+    **texture_options
+        Wrap modes and filters for :class:`Texture2D` (its defaults otherwise).
+
+    Returns
+    -------
+    Texture2D
+        (H, W, 4) float32 texels.
     """
     image = read_image("path", path)
     return Texture2D(image[::-1] if flip else image, **texture_options)
@@ -173,7 +230,23 @@ def checker_decal(size: int = 256, cells: int = 8,
                   **texture_options) -> Texture2D:
     """A procedural decal: ``size`` x ``size`` texels of ``cells`` x ``cells`` squares
     alternating between two RGB(A) ``colors``, the first at texel (0, 0) (t = 0).
-    ``texture_options`` go to :class:`Texture2D`."""
+
+    Parameters
+    ----------
+    size : int
+        The side in texels.
+    cells : int
+        Squares along each side (1..size).
+    colors : two (3,) or (4,) float colours
+        RGB colours get alpha 1.
+    **texture_options
+        Wrap modes and filters for :class:`Texture2D`.
+
+    Returns
+    -------
+    Texture2D
+        (size, size, 4) float32 texels.
+    """
     size, cells = integer("size", size, 1), integer("cells", cells, 1)
     if cells > size:
         raise ValueError(f"cells: at most size ({size}) cells, got {cells}")

@@ -49,6 +49,18 @@ def sphere_map_coords(rx, ry, rz):
 @njit(cache=True)
 def texture_sphere_map(sampler, rx, ry, rz):
     """The sphere map's colour along r: level 0 at :func:`sphere_map_coords` with the
-    magnification filter (lambda 0). Returns (r, g, b, a)."""
+    magnification filter (lambda 0).
+
+    Parameters
+    ----------
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+        The :meth:`~softpipe.textures.Texture2D.sampler` tuple of a sphere map.
+    rx, ry, rz : float
+        The direction in the sphere map's (eye) space, any length.
+
+    Returns
+    -------
+    (r, g, b, a) : tuple of 4 floats
+    """
     s, t = sphere_map_coords(rx, ry, rz)
     return sample_face(sampler, 0, s, t, 0.0)

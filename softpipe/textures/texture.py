@@ -152,8 +152,18 @@ class Sampled:
         return out
 
     def sampler(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)``: views of
-        the one store (no copy), as :mod:`softpipe.textures.sampling` describes."""
+        """The tuple a fragment program receives for this texture: views of the one store
+        (no copy), as :mod:`softpipe.textures.sampling` describes.
+
+        Returns
+        -------
+        texels : (T, 4) float32
+            Every level's (and face's) texels, RGBA, packed.
+        levels : (L, 3) int64
+            ``(offset, height, width)`` per mip level.
+        params : (5,) int64
+            ``(wrap_s, wrap_t, min_filter, mag_filter, seamless)``.
+        """
         store, info, _ = self._pack()
         return store, info, self._params
 
@@ -209,7 +219,19 @@ def latlong_texture(image: ArrayLike, min_filter: int = LINEAR,
                     mag_filter: int = LINEAR) -> Texture2D:
     """A lat-long (Blinn-Newell) map: a Texture2D that wraps in u (REPEAT, across the
     seam at phi = 0) and clamps in v (CLAMP_TO_EDGE, at the poles); sample it with
-    :func:`softpipe.textures.texture_latlong`."""
+    :func:`softpipe.textures.texture_latlong`.
+
+    Parameters
+    ----------
+    image : (H, W) or (H, W, C) array, C in 1..4, uint8 (/ 255) or float
+        Row 0 is v = 0, the direction (0, 0, -1).
+    min_filter, mag_filter : GL filter enumerants, as for :class:`Texture2D`
+
+    Returns
+    -------
+    Texture2D
+        (H, W, 4) float32 texels.
+    """
     return Texture2D(image, wrap_s=REPEAT, wrap_t=CLAMP_TO_EDGE, min_filter=min_filter,
                      mag_filter=mag_filter)
 
