@@ -8,17 +8,22 @@ checking the classic real-time rendering techniques.
     ctx.draw(trimesh.creation.icosphere())
 
 The GL enumerants are module attributes (``sp.DEPTH_TEST``), with GL's values.
+
+Importing softpipe changes one thing in the process environment, loudly here:
+``OMP_WAIT_POLICY`` is set to ``passive`` unless you set it (libgomp's default
+busy-waiting makes the fragment loop's 2 threads about 2x slower as soon as another
+process uses a core; passive waiting costs nothing measurable). Set it before importing
+softpipe to choose otherwise. softpipe's compiled code is cached under its own folder
+(:mod:`softpipe.compile_cache`); Numba's configuration is left as it is.
 """
 
 import os
 
-# libgomp's default busy-wait makes Numba's 2 threads ~2x slower as soon as another
-# process is busy (measured on a 2-core machine); passive waiting costs nothing measurable.
-os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")   # read when libgomp starts: see above
 
-from .compile_cache import use_keyed_numba_cache  # noqa: E402
+from .compile_cache import install_keyed_cache  # noqa: E402
 
-use_keyed_numba_cache()             # before any cached Numba function is defined
+install_keyed_cache()               # before any cached Numba function is compiled
 
 from .constants import *  # noqa: E402,F401,F403  (GL enumerants)
 from .context import Context  # noqa: E402

@@ -3,11 +3,13 @@
 Numba's disk cache (``@njit(cache=True)``) checks only the file a function is defined in:
 a cached function whose callee changed in another file (a sampler, a per-fragment
 operation, a Cg library function) would keep running the old callee. So softpipe keys
-its compiled code on a hash of every softpipe source file: Numba's cache goes to
-``cache_dir() / "numba" / SOURCES_HASH`` (set as ``numba.config.CACHE_DIR`` when softpipe
-is imported, unless ``NUMBA_CACHE_DIR`` is set, which then wins; other cached Numba
-functions of the same process cache there too), and the generated fragment loops carry
-the hash in their names. A changed softpipe compiles anew; nothing stale is loaded.
+its compiled code on a hash of every softpipe source file: a cache locator of its own
+(:func:`install_keyed_cache`, run when softpipe is imported) puts the machine code of
+every function defined in softpipe's files, and of the generated fragment loops, under
+:func:`keyed_dir` (``cache_dir() / "numba" / SOURCES_HASH``), and the generated loops
+carry the hash in their names. A changed softpipe compiles anew; nothing stale is
+loaded. Other libraries' cached functions keep Numba's own locations: numba's
+configuration is not changed.
 """
 
 from __future__ import annotations
@@ -32,9 +34,44 @@ def cache_dir() -> Path:
     return Path(xdg) / "softpipe"
 
 
-def use_keyed_numba_cache() -> None:
-    """Point Numba's disk cache at this version's folder (module docstring)."""
-    from numba.core import config
+def keyed_dir() -> Path:
+    """Numba's cache for softpipe's functions and loops: one folder per SOURCES_HASH."""
+    return cache_dir() / "numba" / SOURCES_HASH
 
-    if not os.environ.get("NUMBA_CACHE_DIR"):
-        config.CACHE_DIR = str(cache_dir() / "numba" / SOURCES_HASH)
+
+def is_softpipe_source(path: str) -> bool:
+    """True for a file of the softpipe package or a loop generated into cache_dir()."""
+    resolved = Path(path).resolve()
+    return any(resolved.is_relative_to(root.resolve()) for root in (_PACKAGE, cache_dir()))
+
+
+def install_keyed_cache() -> None:
+    """Make Numba cache softpipe's functions under :func:`keyed_dir`, and nothing else
+    there: a locator tried before Numba's own ones that accepts only softpipe's files
+    (Numba's locators decide where a cache lives; the classes and the list they are
+    kept in are Numba's internals, the same since 0.5x)."""
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl      # numba < 0.61
+    if any(getattr(cls, "softpipe", False) for cls in impl._locator_classes):
+        return
+    mixin, base = caching._SourceFileBackedLocatorMixin, caching._CacheLocator
+
+    class SoftpipeCacheLocator(mixin, base):
+        softpipe = True
+
+        def __init__(self, py_func, py_file):
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+            self._cache_path = str(keyed_dir() / self.get_suitable_cache_subpath(py_file))
+
+        def get_cache_path(self):
+            return self._cache_path
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if not is_softpipe_source(py_file):
+                return None
+            return super().from_function(py_func, py_file)
+
+    impl._locator_classes.insert(0, SoftpipeCacheLocator)

@@ -14,7 +14,8 @@ from collections.abc import Sequence
 import numpy as np
 
 OFF_BY = 1.0 / 255.0
-"""The threshold of :func:`share_off`: one step of an 8-bit colour buffer."""
+"""The threshold of the ``share_off`` error (the share of pixels off by more): one step
+of an 8-bit colour buffer."""
 
 
 def _pair(image: np.ndarray, reference: np.ndarray, mask: np.ndarray | None):

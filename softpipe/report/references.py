@@ -5,15 +5,16 @@ samplers: camera rays are generated from the camera's basis, surfaces are inters
 analytically (sphere, planes) or by ray casting against triangles (Moller-Trumbore), and
 the environment is a closed-form function of direction, so "looked up with a
 reference-quality filter" means evaluated exactly. Each pixel averages ``samples`` x
-``samples`` stratified rays (16 by default: the issue's 16x supersampling).
+``samples`` stratified rays (16 by default: 16x supersampling).
 
 - :func:`environment`: the environment at infinity (after the procedural courtyard of
   :mod:`softpipe.lecture.environment`, seen from its centre, in closed form);
 - :func:`sphere_image`: per-pixel ray-sphere intersection shaded by a function of the
   view ray and the exact normal (mirror: exact reflection, glass: Snell refraction at the
   first interface, Fresnel, dispersion), exact because the environment is at infinity;
-- :func:`plane_image`: ray-plane intersection with per-sample texture coordinates and
-  their footprint (for the texture-filtering reference and the bump-mapped wall);
+- :func:`plane_hits`, :func:`plane_footprints`: ray-plane intersection with per-sample
+  texture coordinates and their footprint (for the texture-filtering reference and the
+  bump-mapped wall);
 - :func:`cast`: the nearest triangle hit by rays through one common point (the eye, the
   mirrored eye, the light), for the planar mirror and the projected shadow.
 """
