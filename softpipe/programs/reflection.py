@@ -60,28 +60,49 @@ _DECLARATION = dict(uniforms={"reflectivity": ()}, textures=("decalMap", "enviro
                     derivatives=("texCoord",))
 
 
-@fragment_program(varyings={"texCoord": 2, "R": 3}, **_DECLARATION)
-def C7E2f_reflection(texCoord, R, texCoord_dx, texCoord_dy, reflectivity, decalMap,
+def _with_lookup(lookup, name: str, doc: str, per_fragment: bool):
+    """C7E2f with the environment read by ``lookup(map, x, y, z)``, from R interpolated
+    from the vertices or (``per_fragment``) from R = reflect(I, normalize(N)) of the
+    interpolated I and N: each variant of the lookup and of where R is computed is this
+    one body, declared under its own name."""
+    if per_fragment:
+        def fragment(texCoord, I, N, texCoord_dx, texCoord_dy, reflectivity, decalMap,
                      environmentMap):
-    """C7E2f_reflection: lerp(decal, texCUBE(environmentMap, R), reflectivity)."""
-    reflected = texture_cube(environmentMap, R[0], R[1], R[2])
-    return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
+            r = reflect_per_fragment(I, N)
+            reflected = lookup(environmentMap, r[0], r[1], r[2])
+            return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected,
+                              reflectivity)
+        varyings = {"texCoord": 2, "I": 3, "N": 3}
+    else:
+        def fragment(texCoord, R, texCoord_dx, texCoord_dy, reflectivity, decalMap,
+                     environmentMap):
+            reflected = lookup(environmentMap, R[0], R[1], R[2])
+            return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected,
+                              reflectivity)
+        varyings = {"texCoord": 2, "R": 3}
+    fragment.__name__ = fragment.__qualname__ = name
+    fragment.__doc__ = doc
+    return fragment_program(varyings=varyings, **_DECLARATION)(fragment)
 
 
-@fragment_program(varyings={"texCoord": 2, "R": 3}, **_DECLARATION)
-def reflection_latlong(texCoord, R, texCoord_dx, texCoord_dy, reflectivity, decalMap,
-                       environmentMap):
-    """C7E2f with a lat-long map: (u, v) of the interpolated R per fragment (slide 1a)."""
-    reflected = texture_latlong(environmentMap, R[0], R[1], R[2])
-    return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
-
-
-@fragment_program(varyings={"texCoord": 2, "R": 3}, **_DECLARATION)
-def reflection_spheremap(texCoord, R, texCoord_dx, texCoord_dy, reflectivity, decalMap,
-                         environmentMap):
-    """C7E2f with a sphere map: (u, v) of the interpolated R' (sphere-map space, 1c)."""
-    reflected = texture_sphere_map(environmentMap, R[0], R[1], R[2])
-    return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
+C7E2f_reflection = _with_lookup(
+    texture_cube, "C7E2f_reflection", "C7E2f_reflection: lerp(decal, texCUBE(environmentMap, "
+    "R), reflectivity).", per_fragment=False)
+reflection_latlong = _with_lookup(
+    texture_latlong, "reflection_latlong", "C7E2f with a lat-long map: (u, v) of the "
+    "interpolated R per fragment (slide 1a).", per_fragment=False)
+reflection_spheremap = _with_lookup(
+    texture_sphere_map, "reflection_spheremap", "C7E2f with a sphere map: (u, v) of the "
+    "interpolated R' (sphere-map space, 1c).", per_fragment=False)
+reflection_per_fragment_cube = _with_lookup(
+    texture_cube, "reflection_per_fragment_cube", "C7E2f with R = reflect(I, normalize(N)) "
+    "per fragment, cube map.", per_fragment=True)
+reflection_per_fragment_latlong = _with_lookup(
+    texture_latlong, "reflection_per_fragment_latlong", "C7E2f with R = reflect(I, "
+    "normalize(N)) per fragment, lat-long map.", per_fragment=True)
+reflection_per_fragment_spheremap = _with_lookup(
+    texture_sphere_map, "reflection_per_fragment_spheremap", "C7E2f with R' = reflect(I', "
+    "normalize(N')) per fragment, sphere-map space.", per_fragment=True)
 
 
 @fragment_program(varyings={"texCoord": 2, "envCoord": 2}, **_DECLARATION)
@@ -90,33 +111,6 @@ def reflection_vertex_indices(texCoord, envCoord, texCoord_dx, texCoord_dy, refl
     """C7E2f with the map's (u, v) computed per vertex and interpolated (slide 1a's
     warning: wrong across the seam and around the poles)."""
     reflected = texture_2d_lod(environmentMap, envCoord[0], envCoord[1], 0.0)
-    return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
-
-
-@fragment_program(varyings={"texCoord": 2, "I": 3, "N": 3}, **_DECLARATION)
-def reflection_per_fragment_cube(texCoord, I, N, texCoord_dx, texCoord_dy, reflectivity,
-                                 decalMap, environmentMap):
-    """C7E2f with R = reflect(I, normalize(N)) per fragment, cube map."""
-    r = reflect_per_fragment(I, N)
-    reflected = texture_cube(environmentMap, r[0], r[1], r[2])
-    return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
-
-
-@fragment_program(varyings={"texCoord": 2, "I": 3, "N": 3}, **_DECLARATION)
-def reflection_per_fragment_latlong(texCoord, I, N, texCoord_dx, texCoord_dy, reflectivity,
-                                    decalMap, environmentMap):
-    """C7E2f with R = reflect(I, normalize(N)) per fragment, lat-long map."""
-    r = reflect_per_fragment(I, N)
-    reflected = texture_latlong(environmentMap, r[0], r[1], r[2])
-    return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
-
-
-@fragment_program(varyings={"texCoord": 2, "I": 3, "N": 3}, **_DECLARATION)
-def reflection_per_fragment_spheremap(texCoord, I, N, texCoord_dx, texCoord_dy,
-                                      reflectivity, decalMap, environmentMap):
-    """C7E2f with R' = reflect(I', normalize(N')) per fragment, sphere-map space."""
-    r = reflect_per_fragment(I, N)
-    reflected = texture_sphere_map(environmentMap, r[0], r[1], r[2])
     return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
 
 
@@ -135,7 +129,26 @@ def C7E1v_reflection(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str
     """C7E1v_reflection: oPosition, oTexCoord and R = reflect(I, N) per vertex; with
     ``per_fragment`` I and N instead, for the fragment program to reflect; with
     ``vertex_indices`` the environment map's (u, v) of R. For a sphere map, I and N (or R)
-    are first rotated into the map's basis (h, u, f): R' = B R."""
+    are first rotated into the map's basis (h, u, f): R' = B R.
+
+    Parameters
+    ----------
+    attributes : mapping of str to ndarray
+        ``"position"`` (N, 4) float64; ``"normal"`` (N, 3) and ``"texcoord"`` (N, 2)
+        where the mesh has them (else (0, 0, 1) and (0, 0)).
+    uniforms : mapping of str to object
+        ``modelViewProj`` (4, 4) (built in), ``modelToWorld`` (4, 4), ``eyePositionW``
+        (3,), ``reflectivity``; for a sphere map ``sphereMapBasis`` (3, 3).
+    environment, per_fragment, vertex_indices
+        The variant (module docstring); :func:`reflection_program` binds them.
+
+    Returns
+    -------
+    VertexOutput
+        Clip positions (N, 4) float64; varyings ``texCoord`` (N, 2) and ``R`` (N, 3),
+        or with ``per_fragment`` ``I`` and ``N`` (N, 3), or with ``vertex_indices``
+        ``envCoord`` (N, 2) in place of ``R``.
+    """
     read.scalar(uniforms, "reflectivity")
     world = world_vertices(attributes, uniforms)
     incident, normal = world.incident, world.normal
