@@ -24,6 +24,7 @@ def test_demo_lit_writes_the_image_it_prints(tmp_path, capsys):
     assert (image[..., :3].min(axis=-1) > 150).any()
 
 
+@pytest.mark.slow                   # four fresh Python processes
 def test_demo_rejects_bad_arguments_with_exit_code_2():
     for args in (["lit", "--size", "0x10"], ["nosuchdemo"], ["lit", "--mesh", "/no/such.obj"],
                  ["mirror", "--frames", "0"]):

@@ -7,34 +7,21 @@ import pytest
 import softpipe as sp
 from softpipe.lecture import mirror
 from softpipe.pipeline.fragment_ops import to_unorm8
-from softpipe.transforms import planar_reflection
+from tests.conftest import agreement, mirror_part, mirror_replay, pixel_difference
 
 SIZE = (160, 120)
 
 
-FLOOR = ((0.0, 1.0, 0.0), (0.0, 0.0, 0.0))
 PLANES = [pytest.param(None, id="floor"), pytest.param(mirror.TILTED_MIRROR, id="tilted")]
 
 
 def replay(context_type=sp.Context, culling=False, plane=None):
-    ctx = context_type(*SIZE)
-    mirror.set_up_view(ctx)
-    mirror.mirror(ctx, culling=culling, plane=plane)
-    return ctx
+    return mirror_replay(context_type(*SIZE), culling=culling, plane=plane)
 
 
 def separate(draw, hdr=False, reflected=False, plane=None):
-    """One scene function drawn alone, with depth test, under the replay's camera; with
-    ``reflected`` through M = planar_reflection(normal, point) of the mirror's plane and
-    a mirrored light."""
-    ctx = sp.Context(*SIZE, hdr=hdr)
-    mirror.set_up_view(ctx)
-    ctx.enable(sp.DEPTH_TEST)
-    if reflected:
-        ctx.mult_matrix(planar_reflection(*(plane or FLOOR)))
-    mirror.setLightSourcePositions(ctx)
-    draw(ctx)
-    return ctx
+    """One scene function drawn alone under the replay's camera (:func:`mirror_part`)."""
+    return mirror_part(draw, SIZE, hdr=hdr, reflected=reflected, plane=plane)
 
 
 @pytest.mark.parametrize("plane", PLANES)
@@ -69,11 +56,7 @@ def test_mirror_replay_equals_an_independent_composition(plane):
 
 
 def separate_floor_mask(plane=None):
-    ctx = sp.Context(*SIZE)
-    mirror.set_up_view(ctx)
-    ctx.enable(sp.DEPTH_TEST)
-    mirror.drawFloor(ctx, plane)
-    return ctx.read_depth() < 1.0
+    return separate(lambda ctx: mirror.drawFloor(ctx, plane)).read_depth() < 1.0
 
 
 @pytest.mark.parametrize("plane", PLANES)
@@ -112,20 +95,12 @@ def test_the_culling_flip_keeps_the_image_and_culling_without_it_does_not():
     mirror.drawNinja(ctx)
     wrong = ctx.read_pixels()
     right = separate(mirror.drawNinja, reflected=True).read_pixels()
-    assert (np.abs(wrong.astype(int) - right).max(axis=-1) > 8).sum() > 200
+    assert (pixel_difference(wrong, right) > 8).sum() > 200
 
 
 @pytest.mark.parametrize("plane", PLANES)
 @pytest.mark.parametrize("culling", [False, True])
-def test_mirror_replay_agrees_with_llvmpipe(culling, plane):
-    gl = pytest.importorskip("softpipe.gl")
-    try:
-        theirs = replay(gl.GLContext, culling=culling, plane=plane).read_pixels().astype(int)
-    except gl.GLUnavailableError:
-        import os
-        if os.environ.get("CI"):
-            raise
-        pytest.skip("no OpenGL context here")
+def test_mirror_replay_agrees_with_llvmpipe(culling, plane, gl_twin):
+    theirs = replay(gl_twin, culling=culling, plane=plane).read_pixels()
     ours = replay(culling=culling, plane=plane).read_pixels()
-    close = np.abs(ours - theirs).max(axis=-1) <= 2
-    assert close.mean() >= 0.995
+    assert agreement(ours, theirs) >= 0.995

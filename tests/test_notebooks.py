@@ -45,6 +45,7 @@ def test_notebooks_are_committed_without_outputs():
         assert not stale, f"{path.name}: cells {stale} keep outputs (clear them)"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda path: path.stem)
 def test_notebook_runs(path):
     _require()

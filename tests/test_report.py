@@ -17,6 +17,7 @@ from softpipe.report.metrics import image_errors, iou, pareto_front
 from softpipe.report.output import plot_available
 
 
+@pytest.mark.slow                   # a whole report run
 def test_one_technique_at_64x64_writes_sane_outputs(tmp_path, capsys):
     assert main(["envmap-resolution", "--size", "64x64", "--repeat", "5",
                  "--out", str(tmp_path)]) == 0

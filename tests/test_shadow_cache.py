@@ -7,6 +7,7 @@ import pytest
 
 import softpipe as sp
 from softpipe.lecture import shadow
+from tests.conftest import pixel_difference, shadow_coverage, shadow_replay
 
 SIZE = (320, 240)
 
@@ -60,19 +61,11 @@ def test_the_cached_shadow_equals_the_shadow_drawn_every_frame_but_at_its_edge()
     so the texture's shadow edge lies within a pixel of the true one: only pixels along
     the edge may differ (bilinear texels from both sides); everywhere else the texture
     holds the same unorm8 values the every-frame draw blends, to rounding (1/255)."""
-    cached = frame(shadow.ShadowTexture()).read_pixels().astype(int)
-    every = sp.Context(*SIZE)
-    shadow.set_up_view(every)
-    shadow.render_scene_done_right(every)
-    difference = np.abs(cached - every.read_pixels()).max(axis=-1)
+    cached = frame(shadow.ShadowTexture()).read_pixels()
+    every = shadow_replay(shadow.render_scene_done_right, SIZE)
+    difference = pixel_difference(cached, every.read_pixels())
 
-    footprint = sp.Context(*SIZE)
-    shadow.set_up_view(footprint)
-    footprint.disable(sp.DEPTH_TEST)
-    footprint.clear_color(0, 0, 0, 0)
-    footprint.clear(sp.COLOR_BUFFER_BIT)
-    shadow._draw_shadow(footprint, shadow.LIGHT_POSITION)
-    shade = footprint.read_pixels()[..., 3] > 0
+    shade = shadow_coverage(shadow._draw_shadow, SIZE)
     edge = near_edge(shade)
     assert shade.sum() > 3000
     assert difference[~edge].max() <= 1

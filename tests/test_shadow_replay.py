@@ -2,35 +2,25 @@
 text's, the stencil-clipped once-per-pixel shadow, the footprint against segment-mesh
 intersection, a light sweep through the occluder's height, and llvmpipe."""
 
-import os
-
 import numpy as np
 import pytest
 
 import softpipe as sp
 from softpipe import transforms
 from softpipe.lecture import shadow
+from tests.conftest import agreement, shadow_coverage, shadow_replay, unproject
 
 SIZE = (200, 150)
 SHADOW_BLACK = np.array([0, 0, 0, 128])          # SHADOW_RGBA through the 8-bit buffer
 
 
 def render(order, size=SIZE, light=shadow.LIGHT_POSITION, context_type=sp.Context):
-    ctx = context_type(*size)
-    shadow.set_up_view(ctx)
-    order(ctx, light)
-    return ctx
+    return shadow_replay(order, size, light, context_type)
 
 
 def coverage(draw, size=SIZE, light=shadow.LIGHT_POSITION):
     """Pixels one part of the scene covers alone (no depth test)."""
-    ctx = sp.Context(*size)
-    shadow.set_up_view(ctx)
-    ctx.disable(sp.DEPTH_TEST)
-    ctx.clear_color(0, 0, 0, 0)
-    ctx.clear(sp.COLOR_BUFFER_BIT)
-    draw(ctx, np.asarray(light, dtype=float))
-    return ctx.read_pixels()[..., 3] > 0
+    return shadow_coverage(draw, size, light)
 
 
 def jet_alone(ctx, light):
@@ -97,6 +87,7 @@ def segment_hits_mesh(starts, end, triangles, chunk=1024):
     return hit
 
 
+@pytest.mark.slow                   # 512 x 512, a segment-mesh test per ground pixel
 def test_the_shadow_footprint_matches_segment_mesh_intersection():
     size = (512, 512)
     ctx = sp.Context(*size)
@@ -105,13 +96,10 @@ def test_the_shadow_footprint_matches_segment_mesh_intersection():
     footprint = coverage(shadow._draw_shadow, size) & ground
     # the exact reference: for each ground pixel centre, the ground point it sees, and
     # whether the segment from it to the light crosses the jet
-    inverse = np.linalg.inv(ctx.get_matrix(sp.PROJECTION) @ ctx.get_matrix(sp.MODELVIEW))
+    matrix = ctx.get_matrix(sp.PROJECTION) @ ctx.get_matrix(sp.MODELVIEW)
     rows, cols = np.nonzero(ground)
-    x = (cols + 0.5) / size[0] * 2 - 1
-    y = (size[1] - 1 - rows + 0.5) / size[1] * 2 - 1
-    near = np.column_stack([x, y, -np.ones_like(x), np.ones_like(x)]) @ inverse.T
-    far = np.column_stack([x, y, np.ones_like(x), np.ones_like(x)]) @ inverse.T
-    near, far = near[:, :3] / near[:, 3:], far[:, :3] / far[:, 3:]
+    near = unproject(matrix, *size, ndc_z=-1.0)[::-1][rows, cols]
+    far = unproject(matrix, *size)[::-1][rows, cols]
     points = near + (-near[:, 1] / (far[:, 1] - near[:, 1]))[:, None] * (far - near)
     model = transforms.rotation(shadow.X_ROT, 1, 0, 0) @ transforms.rotation(shadow.Y_ROT, 0, 1, 0)
     jet = shadow.jet_mesh()
@@ -144,14 +132,7 @@ def test_a_light_at_and_below_the_jets_height_gives_no_stray_triangles(height):
 
 
 @pytest.mark.parametrize("order", ["listing", "text", "right"])
-def test_the_shadow_replays_agree_with_llvmpipe(order):
-    gl = pytest.importorskip("softpipe.gl")
-    try:
-        theirs = render(shadow.ORDERS[order], context_type=gl.GLContext).read_pixels()
-    except gl.GLUnavailableError:
-        if os.environ.get("CI"):
-            raise
-        pytest.skip("no OpenGL context here")
+def test_the_shadow_replays_agree_with_llvmpipe(order, gl_twin):
+    theirs = render(shadow.ORDERS[order], context_type=gl_twin).read_pixels()
     ours = render(shadow.ORDERS[order]).read_pixels()
-    close = np.abs(ours.astype(int) - theirs).max(axis=-1) <= 2
-    assert close.mean() >= 0.995
+    assert agreement(ours, theirs) >= 0.995

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe.gl import GLContext
+
+from .twin_helpers import both
 
 SIZE = 64
 
@@ -64,7 +65,7 @@ def distance_to_edges(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
 
 def test_coverage_equals_llvmpipe_for_2000_random_triangles():
     triangles = random_triangles(2000)
-    ours, theirs = sp.Context(SIZE, SIZE), GLContext(SIZE, SIZE)
+    ours, theirs = both(SIZE, SIZE)
     differing = covered = 0
     for corners in triangles:
         mesh = window_triangle_mesh(corners)
@@ -92,7 +93,7 @@ def test_coverage_equals_llvmpipe_for_2000_random_triangles():
 
 @pytest.mark.parametrize("scene", ["near_plane", "behind_eye", "huge"])
 def test_clipped_triangles_render_like_llvmpipe(scene):
-    ours, theirs = sp.Context(SIZE, SIZE), GLContext(SIZE, SIZE)
+    ours, theirs = both(SIZE, SIZE)
     for ctx in (ours, theirs):
         ctx.matrix_mode(sp.PROJECTION)
         ctx.perspective(70.0, 1.0, 0.5, 100.0)

@@ -3,18 +3,13 @@ same calls in softpipe and in the GL twin (llvmpipe): >= 99.5 % of pixels within
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 import softpipe as sp
 from softpipe import demo
 from softpipe.gl import GLContext, GLDevice
 from softpipe.lecture import shadow
-
-
-def agreement(ours: np.ndarray, theirs: np.ndarray) -> float:
-    """The fraction of pixels whose channels all differ by at most 2/255."""
-    return float((np.abs(ours.astype(int) - theirs).max(axis=-1) <= 2).mean())
+from tests.conftest import agreement
 
 
 @pytest.mark.parametrize("name", sorted(demo.DEMOS))

@@ -7,9 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-from twin_helpers import ALL_BUFFERS, both
 
 import softpipe as sp
+from tests.conftest import ALL_BUFFERS, set_camera
+
+from .twin_helpers import both
 
 SIZE = 256
 
@@ -22,10 +24,7 @@ def lit_sphere(ctx: sp.Context, variant: str) -> None:
     ctx.enable(sp.STENCIL_TEST)
     ctx.stencil_func(sp.ALWAYS, 1, 0xFF)
     ctx.stencil_op(sp.KEEP, sp.KEEP, sp.REPLACE)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.perspective(40.0, 1.0, 1.0, 10.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.look_at((0.0, 0.5, 4.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    set_camera(ctx, (0.0, 0.5, 4.0), 40.0, near=1.0, far=10.0)
     ctx.enable(sp.LIGHTING)
     ctx.enable(sp.LIGHT0)
     ctx.enable(sp.LIGHT1)

@@ -40,7 +40,6 @@ import trimesh
 import softpipe as sp
 from softpipe import programs
 from softpipe.gl import GLContext, GLSLProgram, lecture
-from softpipe.lecture import procedural_environment, render_cube_map
 from softpipe.shapes import wall
 from softpipe.textures import (
     checker_decal,
@@ -49,6 +48,7 @@ from softpipe.textures import (
     normalization_cube_map,
 )
 from softpipe.textures.normal_maps import normal_map_from_height
+from tests.conftest import environment_cube, pixel_difference, set_camera
 
 SIZE = 192
 TOLERANCE = 2                          # of 255
@@ -60,11 +60,9 @@ CUBE_TIE, CRITICAL, SEAM, RIM, LOD_SLACK, TINY_T = 1e-4, 1e-5, 1e-5, 1e-3, 0.05,
 
 
 # -- the scenes -------------------------------------------------------------------------
-def set_camera(ctx: sp.Context, eye: np.ndarray, fovy: float) -> None:
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.perspective(fovy, 1.0, 0.5, 20.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.look_at(eye, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+def camera(ctx: sp.Context, eye: np.ndarray, fovy: float) -> None:
+    """Both scenes' camera: 0.5 to 20 in front of ``eye``, looking at the origin."""
+    set_camera(ctx, eye, fovy, far=20.0)
 
 
 def sphere_model(ctx: sp.Context) -> None:
@@ -73,15 +71,10 @@ def sphere_model(ctx: sp.Context) -> None:
 
 
 @functools.lru_cache(maxsize=1)
-def environment() -> sp.textures.CubeMap:
-    return render_cube_map(procedural_environment, (0.0, 0.0, 0.0), 128)
-
-
-@functools.lru_cache(maxsize=1)
 def sphere_matrices() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(view, modelToWorld, modelViewProj) of the sphere scene."""
     ctx = sp.Context(1, 1)
-    set_camera(ctx, EYE, 40.0)
+    camera(ctx, EYE, 40.0)
     view = ctx.get_matrix(sp.MODELVIEW)
     sphere_model(ctx)
     model_view = ctx.get_matrix(sp.MODELVIEW)
@@ -162,7 +155,7 @@ class Case:
             if dict(self.options)["normalize"] == "exact":
                 del textures["normalizeCube"]
             return textures
-        cube = environment()
+        cube = environment_cube(128)
         maps = {"cube": lambda: cube, "latlong": lambda: cube_to_latlong(cube, 256, 128),
                 "spheremap": lambda: cube_to_sphere_map(cube, 256, sphere_matrices()[0][:3, :3])}
         return {"environmentMap": maps[self.environment](), "decalMap": decal(self.mipmapped)}
@@ -223,10 +216,10 @@ def draw(ctx: sp.Context, case: Case, program) -> tuple[np.ndarray, np.ndarray]:
     ctx.enable(sp.DEPTH_TEST)
     ctx.enable(sp.CULL_FACE)
     if case.wall:
-        set_camera(ctx, WALL_EYE, 60.0)
+        camera(ctx, WALL_EYE, 60.0)
         mesh = bump_wall()
     else:
-        set_camera(ctx, EYE, 40.0)
+        camera(ctx, EYE, 40.0)
         sphere_model(ctx)
         mesh = sphere()
     ctx.draw(mesh, program=program, uniforms=case.all_uniforms(), textures=case.textures())
@@ -436,7 +429,7 @@ def wall_masks(case: Case) -> tuple[Raster, dict[str, np.ndarray]]:
     """The bump wall's: ties of the normalization cube map's lookups (L and h), and the
     mipmapped normal map's LOD-sensitive pixels."""
     mesh, ctx = bump_wall(), sp.Context(1, 1)
-    set_camera(ctx, WALL_EYE, 60.0)
+    camera(ctx, WALL_EYE, 60.0)
     mvp = ctx.get_matrix(sp.PROJECTION) @ ctx.get_matrix(sp.MODELVIEW)
     position = mesh.attributes()["position"]
     raster = Raster(position @ mvp.T, mesh.triangles, SIZE)
@@ -496,7 +489,7 @@ def compare(case: Case, glsl_program=None) -> Comparison:
     ours, ours_covered = draw(sp.Context(SIZE, SIZE), case, ours_program)
     theirs, theirs_covered = draw(GLContext(SIZE, SIZE), case, glsl_program or twin)
     covered = ours_covered | theirs_covered
-    difference = np.abs(ours.astype(int) - theirs).max(axis=-1)
+    difference = pixel_difference(ours, theirs)
     raster, masks = wall_masks(case) if case.wall else sphere_masks(case)
     inside = ours_covered & theirs_covered           # the float64 raster is the same scene
     assert not np.any((raster.covered != inside) & ~silhouette(inside))

@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from twin_helpers import DECAL_GLSL, FULL_SCREEN, quad
 
 import softpipe as sp
 from softpipe.gl import GLContext, GLSLProgram
 from softpipe.programs import DECAL
 from softpipe.textures import CubeMap, Texture2D, cube_face
+from tests.conftest import FULL_SCREEN, agreement, pixel_difference, quad, set_camera
+
+from .twin_helpers import DECAL_GLSL, both
 
 SIDE = 100
 POSITION_VERTEX = """#version 330 core
@@ -150,12 +152,9 @@ def draw_both(mesh: sp.Mesh, texture: Texture2D, size: int, perspective: bool,
               hdr: bool = False):
     """(softpipe, llvmpipe) images of ``mesh`` textured by ``texture``, top row first."""
     images = []
-    for ctx in (sp.Context(size, size, hdr=hdr), GLContext(size, size, hdr=hdr)):
+    for ctx in both(size, size, hdr=hdr):
         if perspective:
-            ctx.matrix_mode(sp.PROJECTION)
-            ctx.perspective(60.0, 1.0, 0.5, 100.0)
-            ctx.matrix_mode(sp.MODELVIEW)
-            ctx.look_at((0, 0.2, 0), (0, -0.4, -4), (0, 1, 0))
+            set_camera(ctx, (0, 0.2, 0), 60.0, far=100.0, center=(0, -0.4, -4))
         program = DECAL_GLSL if isinstance(ctx, GLContext) else DECAL
         ctx.clear(sp.COLOR_BUFFER_BIT)
         ctx.draw(mesh, program=program, textures={"decalMap": texture})
@@ -183,9 +182,8 @@ def pattern(size: int, seed: int) -> np.ndarray:
 
 
 def covered_agreement(ours: np.ndarray, theirs: np.ndarray, tolerance: int = 2) -> float:
-    covered = (ours[..., 3] > 0) | (theirs[..., 3] > 0)
-    close = np.all(np.abs(ours.astype(int) - theirs) <= tolerance, axis=-1)
-    return float(close[covered].mean())
+    """:func:`agreement` over the pixels either image covers (alpha > 0)."""
+    return agreement(ours, theirs, tolerance, where=(ours[..., 3] > 0) | (theirs[..., 3] > 0))
 
 
 def test_receding_plane_nearest_and_linear_match_llvmpipe():
@@ -258,7 +256,7 @@ def test_texel_centres_of_a_magnified_checker_match_llvmpipe(flt):
     texture = Texture2D(checker, min_filter=flt, mag_filter=flt)
     mesh = quad(-1, -1, 1, 1, texcoords=np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float))
     ours, theirs = draw_both(mesh, texture, 64, perspective=False)
-    assert np.abs(ours.astype(int) - theirs).max() <= 1
+    assert pixel_difference(ours, theirs).max() <= 1
     if flt == sp.NEAREST:                         # 16 pixels per texel, centres inside
         assert np.array_equal(ours[::16, ::16, 0] // 255, checker[::-1] // 255)
 
@@ -271,7 +269,7 @@ def test_wrap_modes_match_llvmpipe(wrap, flt):
     texture = Texture2D(image, wrap_s=wrap, wrap_t=wrap, min_filter=flt, mag_filter=flt)
     uv = np.array([[-1.3, -1.3], [2.2, -1.3], [2.2, 2.2], [-1.3, 2.2]])
     ours, theirs = draw_both(quad(-1, -1, 1, 1, texcoords=uv), texture, 70, perspective=False)
-    close = np.all(np.abs(ours.astype(int) - theirs) <= (0 if flt == sp.NEAREST else 2), -1)
+    close = pixel_difference(ours, theirs) <= (0 if flt == sp.NEAREST else 2)
     assert close.mean() >= 0.995, f"{(~close).sum()} pixels differ"
 
 

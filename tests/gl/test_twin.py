@@ -8,12 +8,14 @@ import threading
 
 import numpy as np
 import pytest
-from twin_helpers import ALL_BUFFERS, FULL_SCREEN, both, quad
 
 import softpipe as sp
 from softpipe.gl import GLContext, GLSLProgram, GLUnavailableError, available
 from softpipe.gl import shared as shared_module
 from softpipe.textures import CubeMap
+from tests.conftest import ALL_BUFFERS, FULL_SCREEN, quad
+
+from .twin_helpers import both
 
 
 def test_same_public_methods_and_signatures():

@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 import softpipe as sp
+from tests.conftest import ALL_BUFFERS, FULL_SCREEN, quad
 
 FUNC_NAMES = ("NEVER", "LESS", "LEQUAL", "GREATER", "GEQUAL", "EQUAL", "NOTEQUAL", "ALWAYS")
 OP_NAMES = ("KEEP", "ZERO", "REPLACE", "INCR", "INCR_WRAP", "DECR", "DECR_WRAP", "INVERT")
@@ -235,11 +236,6 @@ def rect_mesh(rects, z=0.0, colors=None) -> sp.Mesh:
                    colors=None if colors is None else np.array(vertex_colors, dtype=np.float64))
 
 
-def full_quad(z: float = 0.0) -> sp.Mesh:
-    """The full-screen quad at NDC depth z (window depth (z + 1) / 2 with identity matrices)."""
-    return rect_mesh([(-1.0, -1.0, 1.0, 1.0)], z=z)
-
-
 def pixel_rect(ctx, x, y, w, h):
     """NDC rectangle of the GL pixel box (x, y, w, h) with the default viewport."""
     return (2 * x / ctx.width - 1, 2 * y / ctx.height - 1,
@@ -335,7 +331,7 @@ def check_draw(ctx, before, state: FragmentState, fragment_depth, mesh=None):
     """Apply ``state``, draw ``mesh`` (the full quad) and compare with the model."""
     stencil, depth, color = before
     state.apply(ctx)
-    ctx.draw(full_quad(2 * QUAD_DEPTH - 1) if mesh is None else mesh)
+    ctx.draw(quad(z=2 * QUAD_DEPTH - 1) if mesh is None else mesh)
     passed, new_stencil, new_depth = model_fragment_tests(state, stencil, depth, fragment_depth)
     new_color = np.where(passed[..., None], np.array(QUAD_BYTES, dtype=np.uint8), color)
     assert_buffers(ctx, new_stencil, new_depth, new_color, what=state.describe())
@@ -413,7 +409,7 @@ def test_stencil_ref_is_clamped_and_masks_keep_eight_bits(func):
         state.apply(ctx)
         ctx.stencil_func(FUNCS[func], ref, 0x1FF)                 # low 8 bits: 0xFF
         ctx.stencil_mask(0xF00 | 0xFF)                            # low 8 bits: 0xFF
-        ctx.draw(full_quad(2 * QUAD_DEPTH - 1))
+        ctx.draw(quad(z=2 * QUAD_DEPTH - 1))
         _, new_stencil, new_depth = model_fragment_tests(state, *before[:2],
                                                          np.float32(QUAD_DEPTH))
         assert_buffers(ctx, new_stencil, new_depth, what=f"stencil_func ref={ref}")
@@ -426,7 +422,7 @@ def test_stencil_test_runs_before_depth_test():
     ctx.clear_color(*(np.array(CLEAR_BYTES) / 255.0))
     ctx.clear_stencil(0)
     ctx.clear_depth(1.0)
-    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
+    ctx.clear(ALL_BUFFERS)
     ctx.clear_stencil(7)                                          # right half: stencil passes
     scissored_clear(ctx, sp.STENCIL_BUFFER_BIT, (2, 0, 2, 4))
     ctx.clear_depth(0.0)                                          # bottom half: depth fails
@@ -436,7 +432,7 @@ def test_stencil_test_runs_before_depth_test():
     ctx.stencil_func(sp.EQUAL, 7, 0xFF)
     ctx.stencil_op(sp.INCR, sp.INVERT, sp.REPLACE)
     ctx.color_ub(*QUAD_BYTES)
-    ctx.draw(full_quad(0.0))                                      # depth 0.5
+    ctx.draw(quad(z=0.0))                                         # depth 0.5
     # image rows: top half = depth passes, bottom half = depth fails
     # cols 0-1: stencil fails (0 -> INCR -> 1); cols 2-3: stencil passes
     expected_stencil = np.array([[1, 1, 7, 7], [1, 1, 7, 7],        # dppass: REPLACE 7
@@ -452,7 +448,7 @@ def test_stencil_buffer_is_untouched_while_the_test_is_disabled():
     ctx.stencil_func(sp.NEVER, 0x33, 0xFF)
     ctx.stencil_op(sp.REPLACE, sp.REPLACE, sp.REPLACE)
     ctx.enable(sp.DEPTH_TEST)
-    ctx.draw(full_quad(2 * QUAD_DEPTH - 1))
+    ctx.draw(quad(z=2 * QUAD_DEPTH - 1))
     state = FragmentState(depth_test=True)                        # NEVER must not matter
     passed, _, new_depth = model_fragment_tests(state, before[0], before[1],
                                                 np.float32(QUAD_DEPTH))
@@ -481,7 +477,7 @@ def test_stencil_writes_through_the_write_mask_when_drawn_repeatedly():
     state = replace(state, dppass=sp.INCR, stencil_write_mask=0xFF)
     state.apply(ctx)
     for _ in range(20):
-        ctx.draw(full_quad())
+        ctx.draw(FULL_SCREEN)
     assert np.all(ctx.read_stencil() == 255)
 
 
@@ -564,7 +560,7 @@ def test_depth_test_disabled_passes_everything_and_writes_no_depth():
     ctx.depth_func(sp.NEVER)
     ctx.depth_mask(True)
     ctx.color_ub(*QUAD_BYTES)
-    ctx.draw(full_quad(-0.75))
+    ctx.draw(quad(z=-0.75))
     assert_buffers(ctx, depth=depth_pattern(),
                    color=np.broadcast_to(np.array(QUAD_BYTES, np.uint8), (16, 16, 4)),
                    what="depth test disabled")
@@ -575,12 +571,12 @@ def test_unused_buffers_are_not_allocated():
     does not allocate it; reading it back gives GL's default clear value."""
     ctx = sp.Context(8, 8)
     ctx.clear(sp.COLOR_BUFFER_BIT)
-    ctx.draw(full_quad())
+    ctx.draw(FULL_SCREEN)
     assert ctx.framebuffer.stencil is None
     assert ctx.framebuffer.depth is None
     assert np.all(ctx.read_stencil() == 0) and np.all(ctx.read_depth() == 1.0)
     ctx.enable(sp.DEPTH_TEST)
-    ctx.draw(full_quad())
+    ctx.draw(FULL_SCREEN)
     assert ctx.framebuffer.stencil is None
     assert ctx.framebuffer.depth is not None
     assert np.all(ctx.read_depth() == 0.5)
@@ -588,7 +584,7 @@ def test_unused_buffers_are_not_allocated():
     ctx = sp.Context(8, 8)
     ctx.enable(sp.STENCIL_TEST)
     ctx.stencil_op(sp.KEEP, sp.KEEP, sp.INCR)
-    ctx.draw(full_quad())
+    ctx.draw(FULL_SCREEN)
     assert ctx.framebuffer.depth is None
     assert ctx.framebuffer.stencil is not None
     assert np.all(ctx.read_stencil() == 1)
@@ -600,29 +596,29 @@ def test_default_state_is_gls():
     ONE/ZERO."""
     ctx = sp.Context(8, 8)
     ctx.clear_stencil(0x5A)
-    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
+    ctx.clear(ALL_BUFFERS)
     for cap in (sp.STENCIL_TEST, sp.DEPTH_TEST, sp.BLEND):
         ctx.enable(cap)
     ctx.color(0.25, 0.5, 0.75, 0.125)
-    ctx.draw(full_quad(0.5))                                      # depth 0.75
+    ctx.draw(quad(z=0.5))                                         # depth 0.75
     assert_buffers(ctx, np.full((8, 8), 0x5A), np.full((8, 8), 0.75),
                    np.broadcast_to(model_unorm8([0.25, 0.5, 0.75, 0.125]), (8, 8, 4)),
                    what="default state")
     ctx.color(1.0, 1.0, 1.0, 1.0)
-    ctx.draw(full_quad(0.5))                                      # LESS: equal depth fails
+    ctx.draw(quad(z=0.5))                                         # LESS: equal depth fails
     assert np.all(ctx.read_pixels() == model_unorm8([0.25, 0.5, 0.75, 0.125]))
 
 
 def test_color_mask_off_still_writes_depth_and_stencil():
     ctx = sp.Context(8, 8)
     ctx.clear_color(*(np.array(CLEAR_BYTES) / 255.0))
-    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
+    ctx.clear(ALL_BUFFERS)
     ctx.enable(sp.DEPTH_TEST)
     ctx.enable(sp.STENCIL_TEST)
     ctx.stencil_op(sp.KEEP, sp.KEEP, sp.INCR)
     ctx.color_mask(False, False, False, False)
     ctx.color_ub(*QUAD_BYTES)
-    ctx.draw(full_quad(-0.5))
+    ctx.draw(quad(z=-0.5))
     assert_buffers(ctx, np.ones((8, 8)), np.full((8, 8), 0.25),
                    np.broadcast_to(np.array(CLEAR_BYTES, np.uint8), (8, 8, 4)),
                    what="color_mask all off")
@@ -638,7 +634,7 @@ def test_scissor_comes_before_the_stencil_and_depth_tests():
     state.apply(ctx)
     ctx.enable(sp.SCISSOR_TEST)
     ctx.scissor(*box)
-    ctx.draw(full_quad(2 * QUAD_DEPTH - 1))
+    ctx.draw(quad(z=2 * QUAD_DEPTH - 1))
     covered = window_region(*STENCIL_SIZE, box)
     passed, new_stencil, new_depth = model_fragment_tests(state, before[0], before[1],
                                                           np.float32(QUAD_DEPTH), covered)
@@ -769,7 +765,7 @@ def test_blend_source_colour_is_clamped_first(source):
         ctx, before, _ = blend_scene()
         ctx.blend_func(FACTORS[factors[0]], FACTORS[factors[1]])
         ctx.color(*source)
-        ctx.draw(full_quad())
+        ctx.draw(FULL_SCREEN)
         values = (FACTORS[factors[0]], FACTORS[factors[1]]) * 2
         assert_blended(ctx.read_pixels(), np.array(source), before, values,
                        what=f"source {source}")
@@ -824,7 +820,7 @@ def cleared_context(width=12, height=10):
     ctx.clear_color(0.2, 0.4, 0.6, 0.8)
     ctx.clear_depth(0.25)
     ctx.clear_stencil(0x5A)
-    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
+    ctx.clear(ALL_BUFFERS)
     return ctx
 
 
@@ -846,7 +842,7 @@ def test_clear_honours_scissor_and_write_masks(box):
                 ctx.clear_color(0.9, 0.1, 0.3, 0.5)
                 ctx.clear_depth(0.75)
                 ctx.clear_stencil(0xC3)
-                ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
+                ctx.clear(ALL_BUFFERS)
                 region = window_region(width, height, box)
                 assert_buffers(
                     ctx, model_clear(stencil, 0xC3, region, stencil_mask),
@@ -878,7 +874,7 @@ def test_clear_ignores_the_scissor_box_while_the_test_is_off_and_ignores_the_vie
     ctx.clear_color(0.0, 1.0, 0.0, 1.0)
     ctx.clear_depth(0.5)
     ctx.clear_stencil(9)
-    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
+    ctx.clear(ALL_BUFFERS)
     assert_buffers(ctx, np.full((10, 12), 9), np.full((10, 12), 0.5),
                    np.broadcast_to(np.array([0, 255, 0, 255], np.uint8), (10, 12, 4)),
                    what="scissor off, small viewport")
@@ -889,7 +885,7 @@ def test_clear_values_are_clamped_and_masked():
     ctx.clear_color(2.0, -1.0, 0.5, 0.25)                         # 0.5 * 255 = 127.5 -> 128
     ctx.clear_depth(1.5)
     ctx.clear_stencil(0x1234)                                     # low 8 bits: 0x34
-    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
+    ctx.clear(ALL_BUFFERS)
     assert_buffers(ctx, np.full((3, 4), 0x34), np.ones((3, 4)),
                    np.broadcast_to(np.array([255, 0, 128, 64], np.uint8), (3, 4, 4)),
                    what="out-of-range clear values")
@@ -905,8 +901,7 @@ def test_read_back_has_the_top_row_first():
     ctx.clear_color(1.0, 0.0, 0.0, 1.0)
     ctx.clear_depth(1.0)
     ctx.clear_stencil(1)
-    scissored_clear(ctx, sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT,
-                    (0, 0, 5, 1))
+    scissored_clear(ctx, ALL_BUFFERS, (0, 0, 5, 1))
     assert np.all(ctx.read_pixels()[-1] == [255, 0, 0, 255])
     assert np.all(ctx.read_pixels()[:-1] == model_unorm8([0.2, 0.4, 0.6, 0.8]))
     assert np.all(ctx.read_depth()[-1] == 1.0) and np.all(ctx.read_depth()[:-1] == 0.25)

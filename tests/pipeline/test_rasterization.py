@@ -9,6 +9,7 @@ import pytest
 import trimesh
 
 import softpipe as sp
+from tests.conftest import set_camera, unproject
 
 
 def counting_context(size=(256, 256)):
@@ -23,22 +24,25 @@ def counting_context(size=(256, 256)):
 
 
 def look(ctx, eye, fovy=40.0):
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.load_identity()
-    ctx.perspective(fovy, ctx.width / ctx.height, 0.1, 100.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.load_identity()
-    ctx.look_at(eye, (0, 0, 0), (0, 1, 0))
+    """This file's camera: 0.1 to 100 in front of ``eye``, looking at the origin."""
+    set_camera(ctx, eye, fovy, near=0.1, far=100.0)
 
 
 def pixel_rays(ctx):
     """Eye-space directions through every pixel centre, (H, W, 3), rows top first."""
-    inverse = np.linalg.inv(ctx.get_matrix(sp.PROJECTION))
-    ys, xs = np.mgrid[ctx.height - 1:-1:-1, 0:ctx.width] + 0.5
-    ndc = np.stack([xs / ctx.width * 2 - 1, ys / ctx.height * 2 - 1,
-                    np.ones_like(xs), np.ones_like(xs)], axis=-1)
-    far = ndc @ inverse.T
-    return far[..., :3] / far[..., 3:]
+    return unproject(ctx.get_matrix(sp.PROJECTION), ctx.width, ctx.height)[::-1]
+
+
+def receding_plane(size: int, far_w: float) -> tuple[np.ndarray, np.ndarray]:
+    """A square covering the whole ``size`` x ``size`` view that recedes from w = 1 (its
+    bottom edge) to w = ``far_w`` (its top): corners in clip space, placed so that they
+    land on the 1/256-pixel grid (snapping moves nothing), and their (u, v)."""
+    window = np.array([[0, 0], [size, 0], [size, size], [0, size]], dtype=float)
+    w = np.array([1.0, 1.0, far_w, far_w])
+    ndc = window / (size / 2) - 1
+    clip = np.column_stack([ndc * w[:, None], np.zeros(4), w])
+    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    return clip, uv
 
 
 def test_closed_icosphere_is_watertight():
@@ -101,11 +105,7 @@ def test_perspective_correct_interpolation_on_a_grazing_plane():
     the reference is the ray-plane intersection: for each pixel centre (X, Y) in NDC,
     solve P0 + a (P1 - P0) + b (P2 - P0) = s (X, Y, 1) in clip (x, y, w)."""
     size = 256
-    window = np.array([[0, 0], [256, 0], [256, 256], [0, 256]], dtype=float)
-    w = np.array([1.0, 1.0, 400.0, 400.0])
-    ndc = window / (size / 2) - 1
-    clip = np.column_stack([ndc * w[:, None], np.zeros(4), w])
-    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    clip, uv = receding_plane(size, 400.0)
     triangles = np.array([[0, 1, 2], [0, 2, 3]])
     ctx = sp.Context(size, size, hdr=True)
     ctx.draw(sp.Mesh(clip, triangles, texcoords=uv), program=UV_PROGRAM)
@@ -129,10 +129,8 @@ def test_perspective_correct_interpolation_on_a_grazing_plane():
 
 def test_triangle_crossing_the_near_plane_and_behind_the_eye_is_clipped():
     ctx = sp.Context(64, 64)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.perspective(90.0, 1.0, 0.1, 1000.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.look_at((0, 1, 0), (0, 1, -1), (0, 1, 0))         # level, one unit above the floor
+    # level, one unit above the floor
+    set_camera(ctx, (0, 1, 0), 90.0, near=0.1, far=1000.0, center=(0, 1, -1))
     ctx.color(1, 0, 0)
     # A floor triangle that runs from far in front of the eye to far behind it.
     floor = sp.Mesh(np.array([[-50, 0, -50], [50, 0, -50], [0, 0, 50]], dtype=float),
@@ -253,11 +251,7 @@ def test_derivatives_are_2x2_quad_differences_on_a_receding_plane():
     """dFdx/dFdy of a perspective-correct varying are the differences across the pixel's
     2x2 quad (as GPUs compute them), against the ray-plane solution at those centres."""
     size = 64
-    window = np.array([[0, 0], [64, 0], [64, 64], [0, 64]], dtype=float)
-    w = np.array([1.0, 1.0, 50.0, 50.0])
-    ndc = window / (size / 2) - 1
-    clip = np.column_stack([ndc * w[:, None], np.zeros(4), w])
-    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    clip, uv = receding_plane(size, 50.0)
     ctx = sp.Context(size, size, hdr=True)
     program = sp.Program(texcoord_vertex, uv_slopes_as_color)
     ctx.draw(sp.Mesh(clip, [[0, 1, 2], [0, 2, 3]], texcoords=uv), program=program)

@@ -10,7 +10,7 @@ from softpipe.lecture import mirror
 from softpipe.pipeline.clip import clip_triangles
 from softpipe.pipeline.fragment_ops import to_unorm8
 from softpipe.teaching import ClearEvent, FragmentEvent
-from softpipe.transforms import planar_reflection
+from tests.conftest import mirror_part, mirror_replay
 
 SIZE = (160, 120)
 FLOOR_STENCIL, REFLECTED, BLENDED_FLOOR, OBJECT = 1, 2, 3, 4
@@ -19,13 +19,7 @@ FLOOR_STENCIL, REFLECTED, BLENDED_FLOOR, OBJECT = 1, 2, 3, 4
 
 def covered(draw, reflected=False):
     """Pixels (top row first) that one scene function covers alone under the camera."""
-    ctx = sp.Context(*SIZE)
-    mirror.set_up_view(ctx)
-    ctx.enable(sp.DEPTH_TEST)
-    if reflected:
-        ctx.mult_matrix(planar_reflection((0, 1, 0), (0, 0, 0)))
-    draw(ctx)
-    return ctx.read_depth() < 1.0
+    return mirror_part(draw, SIZE, reflected=reflected).read_depth() < 1.0
 
 
 def sample(mask, count=4):
@@ -51,9 +45,7 @@ def traced_mirror():
     pixels = {name: sample(mask) for name, mask in regions.items()}
     ctx = sp.Context(*SIZE)
     ctx.trace_pixels([p for group in pixels.values() for p in group])
-    mirror.set_up_view(ctx)
-    mirror.mirror(ctx)
-    return ctx, pixels, reflection
+    return mirror_replay(ctx), pixels, reflection
 
 
 def calls(history):
@@ -157,9 +149,7 @@ def test_floor_pixels_list_exactly_the_listing(traced_mirror, region):
 
 def test_tracing_does_not_change_the_frame(traced_mirror):
     ctx, _, _ = traced_mirror
-    plain = sp.Context(*SIZE)
-    mirror.set_up_view(plain)
-    mirror.mirror(plain)
+    plain = mirror_replay(sp.Context(*SIZE))
     assert np.array_equal(ctx.read_pixels(), plain.read_pixels())
     assert np.array_equal(ctx.read_depth(), plain.read_depth())
     assert np.array_equal(ctx.read_stencil(), plain.read_stencil())
@@ -344,11 +334,7 @@ def test_bad_history_queries_and_labels_are_rejected():
         ctx.draw(triangles(WHOLE), label=3)
 
 
-def test_the_gl_twin_refuses_to_trace():
-    gl = pytest.importorskip("softpipe.gl")
-    try:
-        twin = gl.GLContext(4, 4)
-    except gl.GLUnavailableError:
-        pytest.skip("no OpenGL context here")
+def test_the_gl_twin_refuses_to_trace(gl_twin):
+    twin = gl_twin(4, 4)
     with pytest.raises(NotImplementedError, match="trace_pixels"):
         twin.trace_pixels([(0, 0)])

@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe.lecture import bake, procedural_environment, render_cube_map
+from softpipe.lecture import bake
 from softpipe.programs import DECAL, bump_program, dispersion_program, refraction_program
 from softpipe.shapes import uv_sphere, wall
 from softpipe.textures import checker_decal
 from softpipe.textures.normal_maps import normal_map_from_height, normal_map_from_offsets
+from tests.conftest import environment_cube, eye_rays, set_camera, unit_sphere_hit
 
 SIZE = 128
 EYE = np.array([0.0, 0.5, 3.0])
@@ -21,7 +22,7 @@ EYE = np.array([0.0, 0.5, 3.0])
 
 @pytest.fixture(scope="module")
 def cube():
-    return render_cube_map(procedural_environment, (0.0, 0.0, 0.0), 64)
+    return environment_cube(64)
 
 
 @pytest.fixture(scope="module")
@@ -33,10 +34,7 @@ def draw_sphere(mesh, program, cube, **uniforms) -> np.ndarray:
     ctx = sp.Context(SIZE, SIZE, hdr=True)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     ctx.enable(sp.DEPTH_TEST)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.perspective(40.0, 1.0, 0.5, 10.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.look_at(EYE, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    set_camera(ctx, EYE, 40.0)
     base = {"modelToWorld": np.eye(4), "eyePositionW": EYE}
     ctx.draw(mesh, program, uniforms={**base, **uniforms},
              textures={"decalMap": checker_decal(8, 2), "environmentMap": cube})
@@ -45,13 +43,8 @@ def draw_sphere(mesh, program, cube, **uniforms) -> np.ndarray:
 
 def view_directions() -> np.ndarray:
     """(H, W, 3) unit eye rays through the pixel centres (window rows, y up)."""
-    inverse = np.linalg.inv(sp.transforms.perspective(40.0, 1.0, 0.5, 10.0)
-                            @ sp.transforms.look_at(EYE, (0, 0, 0), (0, 1, 0)))
-    c = (np.arange(SIZE) + 0.5) / SIZE * 2.0 - 1.0
-    x, y = np.meshgrid(c, c)
-    far = np.stack([x, y, np.ones_like(x), np.ones_like(x)], axis=-1) @ inverse.T
-    d = far[..., :3] / far[..., 3:] - EYE
-    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+    return eye_rays(sp.transforms.perspective(40.0, 1.0, 0.5, 10.0)
+                    @ sp.transforms.look_at(EYE, (0, 0, 0), (0, 1, 0)), EYE, SIZE, SIZE)
 
 
 def test_refraction_with_eta_one_sees_straight_through(cube, sphere):
@@ -92,10 +85,7 @@ def first_interface(cube, eta: float) -> tuple[np.ndarray, np.ndarray]:
     """The analytic glass sphere's first interface: per pixel the eye ray's hit on the
     unit sphere, Snell's T there in float64, cube.sample(T). Returns image and hit mask."""
     d = view_directions()
-    b = d @ EYE
-    disc = b * b - (EYE @ EYE - 1.0)
-    hit = disc > 0.0
-    n = EYE + (-b - np.sqrt(np.where(hit, disc, 0.0)))[..., None] * d
+    hit, n = unit_sphere_hit(EYE, d)
     cos_i = -np.sum(d * n, axis=-1)
     cos_t = np.sqrt(1.0 - eta**2 * (1.0 - cos_i**2))
     t = eta * d + (eta * cos_i - cos_t)[..., None] * n

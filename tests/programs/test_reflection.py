@@ -10,7 +10,6 @@ import pytest
 import trimesh
 
 import softpipe as sp
-from softpipe.lecture import procedural_environment, render_cube_map
 from softpipe.programs import reflection_program
 from softpipe.textures import (
     checker_decal,
@@ -19,6 +18,7 @@ from softpipe.textures import (
     normalization_cube_map,
 )
 from softpipe.transforms import look_at, perspective
+from tests.conftest import environment_cube, eye_rays, set_camera, unit_sphere_hit
 
 SIZE = 256
 EYE = np.array([0.3, 0.8, 3.2])
@@ -27,7 +27,7 @@ FOVY = 40.0
 
 @pytest.fixture(scope="module")
 def cube():
-    return render_cube_map(procedural_environment, (0.0, 0.0, 0.0), 128)
+    return environment_cube(128)
 
 
 @pytest.fixture(scope="module")
@@ -42,10 +42,7 @@ def render(mesh, program, environment, basis=None) -> np.ndarray:
     ctx.clear_color(0.0, 0.0, 0.0, 1.0)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     ctx.enable(sp.DEPTH_TEST)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.perspective(FOVY, 1.0, 0.5, 10.0)
-    ctx.matrix_mode(sp.MODELVIEW)
-    ctx.look_at(EYE, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    set_camera(ctx, EYE, FOVY)
     uniforms = {"modelToWorld": np.eye(4), "eyePositionW": EYE, "reflectivity": 1.0}
     if basis is not None:
         uniforms["sphereMapBasis"] = basis
@@ -72,18 +69,9 @@ def ray_traced(cube) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def _trace() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per pixel centre: the eye ray (GL's inverse projection and view), its hit on the unit
     sphere, R = d - 2 (n.d) n exactly. Returns R, the hit mask and n.(-d)."""
-    inverse = np.linalg.inv(perspective(FOVY, 1.0, 0.5, 10.0) @ look_at(EYE, (0, 0, 0),
-                                                                        (0, 1, 0)))
-    centres = (np.arange(SIZE) + 0.5) / SIZE * 2.0 - 1.0
-    x, y = np.meshgrid(centres, centres)                  # [j, i]: window y up
-    far = np.stack([x, y, np.ones_like(x), np.ones_like(x)], axis=-1) @ inverse.T
-    d = far[..., :3] / far[..., 3:] - EYE
-    d /= np.linalg.norm(d, axis=-1, keepdims=True)
-    b = d @ EYE
-    disc = b * b - (EYE @ EYE - 1.0)
-    hit = disc > 0.0
-    t = -b - np.sqrt(np.where(hit, disc, 0.0))
-    n = EYE + t[..., None] * d
+    camera = perspective(FOVY, 1.0, 0.5, 10.0) @ look_at(EYE, (0, 0, 0), (0, 1, 0))
+    d = eye_rays(camera, EYE, SIZE, SIZE)                 # [j, i]: window y up
+    hit, n = unit_sphere_hit(EYE, d)
     r = np.where(hit[..., None], d - 2.0 * np.sum(n * d, axis=-1, keepdims=True) * n, 0.0)
     return r, hit, -np.sum(n * d, axis=-1)
 

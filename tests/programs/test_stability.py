@@ -32,6 +32,7 @@ from softpipe.textures.envmaps import cube_to_latlong, cube_to_sphere_map, norma
 from softpipe.textures.latlong import latlong_coords
 from softpipe.textures.normal_maps import normal_map_from_height
 from softpipe.textures.spheremap import sphere_map_coords
+from tests import conftest
 
 SIZE = 32
 ENV = normalization_cube_map(16, quantize=False)
@@ -140,9 +141,9 @@ def grazing(dot):
 # -- drawing ----------------------------------------------------------------------------
 
 def quad(normal_length=1.0):
-    normals = np.tile([0.0, 0.0, normal_length], (4, 1))
-    return sp.Mesh([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], [[0, 1, 2], [0, 2, 3]],
-                   normals=normals, texcoords=[[0, 0], [1, 0], [1, 1], [0, 1]])
+    """The screen-filling quad, its normals (0, 0, ``normal_length``), (u, v) 0 to 1."""
+    return conftest.quad(normals=np.tile([0.0, 0.0, normal_length], (4, 1)),
+                         texcoords=[[0, 0], [1, 0], [1, 1], [0, 1]])
 
 
 def at_origin(incident_vector, normal, **uniforms):

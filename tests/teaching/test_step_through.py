@@ -16,16 +16,14 @@ from softpipe.teaching import (
     stencil_image,
 )
 from softpipe.teaching.buffer_images import STENCIL_PALETTE
+from tests.conftest import mirror_replay
 
 SIZE = (96, 72)
 
 
 @pytest.fixture(scope="module")
 def recorded():
-    rec = Recorder(sp.Context(*SIZE))
-    mirror.set_up_view(rec)
-    mirror.mirror(rec)
-    return rec
+    return mirror_replay(Recorder(sp.Context(*SIZE)))
 
 
 def test_every_call_of_the_listing_is_a_step(recorded):
@@ -49,9 +47,7 @@ def test_snapshots_match_the_same_calls_run_separately(recorded):
         assert np.array_equal(step.color, ctx.read_pixels()), step
         assert np.array_equal(step.depth, ctx.read_depth()), step
         assert np.array_equal(step.stencil, ctx.read_stencil()), step
-    final = sp.Context(*SIZE)
-    mirror.set_up_view(final)
-    mirror.mirror(final)
+    final = mirror_replay(sp.Context(*SIZE))
     assert np.array_equal(recorded.steps[-1].color, final.read_pixels())
 
 
@@ -65,9 +61,7 @@ def test_state_calls_share_the_previous_snapshot_and_snapshots_are_read_only(rec
 
 
 def test_snapshots_only_after_chosen_calls():
-    rec = Recorder(sp.Context(*SIZE), snapshot={"draw"})
-    mirror.set_up_view(rec)
-    mirror.mirror(rec)
+    rec = mirror_replay(Recorder(sp.Context(*SIZE), snapshot={"draw"}))
     assert [s.name for s in rec.steps if s.color is not None] == ["draw"] * 4
     assert rec.steps[0].color is None and rec.steps[0].depth is None
     off = Recorder(sp.Context(*SIZE), snapshot=lambda step: step.index == 2)

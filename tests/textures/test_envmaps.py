@@ -22,6 +22,7 @@ from softpipe.textures.envmaps import (
 )
 from softpipe.textures.spheremap import sphere_map_coords
 from softpipe.textures.texture import Texture2D
+from tests.conftest import set_camera
 
 CENTER = np.array([0.13, 0.21, -0.17])
 """Off the origin, so that no axis ray hits a vertex of the ground grid or the walls."""
@@ -47,12 +48,9 @@ def camera_pixel(direction, hdr):
     """The scene seen along ``direction`` from CENTER: the middle pixel of a 5x5 render
     (its centre lies on the view axis)."""
     ctx = sp.Context(5, 5, hdr=hdr)
-    ctx.matrix_mode(sp.PROJECTION)
-    ctx.perspective(30.0, 1.0, 0.05, 100.0)
-    ctx.matrix_mode(sp.MODELVIEW)
     d = np.asarray(direction, dtype=np.float64)
     up = (1.0, 0.0, 0.0) if abs(d[1]) > 0.9 * np.linalg.norm(d) else (0.0, 1.0, 0.0)
-    ctx.look_at(CENTER, CENTER + d, up)
+    set_camera(ctx, CENTER, 30.0, near=0.05, far=100.0, center=CENTER + d, up=up)
     procedural_environment(ctx)
     return ctx.read_pixels_float()[2, 2]
 

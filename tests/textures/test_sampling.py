@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe.context import _fragment_textures
+from softpipe.pipeline.draw import bind_textures
 from softpipe.textures import (
     CubeMap,
     Texture2D,
@@ -85,7 +85,7 @@ def test_a_texture_is_stored_once_and_draws_copy_nothing():
     assert np.shares_memory(texels, texture.levels[0])
     assert texture.sampler()[0] is texels                      # the same store every time
     fragment = sp.fragment_program(textures=("tex",))(lambda tex: (0.0, 0.0, 0.0, 1.0))
-    passed = _fragment_textures(fragment, {"tex": texture})[0]
+    passed = bind_textures(fragment, {"tex": texture})[0]
     assert all(a is b for a, b in zip(passed, texture.sampler(), strict=True))
     cube = CubeMap(RNG.random((6, 4, 4, 4), dtype=np.float32))
     assert np.shares_memory(cube.sampler()[0], cube.faces)
