@@ -10,7 +10,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import softpipe
+
+pytestmark = pytest.mark.slow       # fresh Python processes, the first compiling from scratch
 
 CALL = ("from softpipe.textures.sampling import unit_direction; "
         "print([round(v, 9) for v in unit_direction(3.0, 0.0, 4.0)])")
@@ -39,13 +43,35 @@ def test_a_changed_callee_in_another_file_is_not_served_stale(tmp_path):
     assert run(copy, cache) == "[0.6, 0.0, -0.8]"
 
 
-def test_numba_cache_dir_is_keyed_unless_the_user_sets_one(tmp_path):
-    code = "import softpipe, numba; print(numba.config.CACHE_DIR)"
+USER_MODULE = """
+from numba import njit
+
+@njit(cache=True)
+def twice(x):
+    return 2.0 * x
+"""
+
+
+def test_only_softpipe_s_functions_go_to_its_keyed_cache(tmp_path):
+    """Importing softpipe leaves Numba's configuration as it was; softpipe's cached
+    functions land under keyed_dir(), a user's cached function where Numba puts it (the
+    __pycache__ beside its file), not in softpipe's folder."""
+    (tmp_path / "user_code.py").write_text(USER_MODULE)
+    code = ("import numba; before = numba.config.CACHE_DIR; import softpipe, user_code; "
+            "from softpipe.textures.sampling import unit_direction; "
+            "user_code.twice(1.0); unit_direction(3.0, 0.0, 4.0); "
+            "print(repr(before), repr(numba.config.CACHE_DIR))")
     environment = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    keyed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                           check=True, env={**environment, "SOFTPIPE_CACHE_DIR": str(tmp_path)})
+    cache = tmp_path / "softpipe-cache"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True, cwd=tmp_path,
+                            env={**environment, "SOFTPIPE_CACHE_DIR": str(cache),
+                                 "PYTHONPATH": str(tmp_path)})
+    before, after = result.stdout.split()
+    assert before == after == "''"
     from softpipe.compile_cache import SOURCES_HASH
-    assert keyed.stdout.strip() == str(tmp_path / "numba" / SOURCES_HASH)
-    chosen = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True, env={**environment, "NUMBA_CACHE_DIR": str(tmp_path)})
-    assert chosen.stdout.strip() == str(tmp_path)
+    keyed = cache / "numba" / SOURCES_HASH
+    assert any(path.name.startswith("sampling.unit_direction") for path in keyed.rglob("*.nbi"))
+    assert not any("user_code" in path.name for path in cache.rglob("*"))
+    assert any(path.name.startswith("user_code.twice")
+               for path in (tmp_path / "__pycache__").glob("*.nbi"))
