@@ -158,7 +158,7 @@ def _torus() -> sp.Mesh:
                                              major_sections=96, minor_sections=48))
 
 
-@demo("mirror", "the lecture's stencil-buffer planar mirror (softpipe/lecture/mirror.py); turns")
+@demo("mirror", "the lecture's stencil-buffer planar mirror (softpipe.lecture.mirror); turns")
 def _mirror(ctx: sp.Context, frame: Frame) -> None:
     """The planar-mirror replay (section 3a), the figure turning about its axis."""
     figure = mirror.ninja_mesh() if frame.model is None else place(frame.model, 1.6,
@@ -167,7 +167,7 @@ def _mirror(ctx: sp.Context, frame: Frame) -> None:
     mirror.mirror(ctx, model=turned(figure, 360.0 * frame.phase))
 
 
-@demo("shadow", "the projected shadow (softpipe/lecture/shadow.py): left the listing's order, "
+@demo("shadow", "the projected shadow (softpipe.lecture.shadow): left the listing's order, "
       "right the text's, stencil-clipped; the light circles", size=(960, 400))
 def _shadow(ctx: sp.Context, frame: Frame) -> None:
     """The projected-shadow replay (section 4) side by side: the listing's RenderScene,
