@@ -335,6 +335,11 @@ def test_bad_history_queries_and_labels_are_rejected():
 
 
 def test_the_gl_twin_refuses_to_trace(gl_twin):
+    """Tracing is a device capability: the GL device has none, says so at trace_pixels
+    and draws on untraced."""
     twin = gl_twin(4, 4)
-    with pytest.raises(NotImplementedError, match="trace_pixels"):
+    assert sp.Context(4, 4).device.can_trace and not twin.device.can_trace
+    with pytest.raises(NotImplementedError, match=r"trace_pixels: the GLDevice .*can_trace"):
         twin.trace_pixels([(0, 0)])
+    twin.draw(triangles(WHOLE))
+    assert twin.read_pixels()[0, 0, 3] == 255
