@@ -1,6 +1,10 @@
-"""The stages of the pipeline, in the order data flows through them:
+"""The pipeline: one draw runs its stages in the order data flows through them,
 
 vertex (NumPy) -> clip (homogeneous clipping, Numba) -> setup (NumPy) -> raster (the
 generated Numba fragment loop, with the per-fragment operations of fragment_ops) into
-a framebuffer.
+a framebuffer,
+
+driven by :mod:`.draw` from a frozen :class:`~softpipe.pipeline.draw.DrawState`.
+:mod:`.device` is softpipe's device (the framebuffer and the driver, as a Context sees
+them) and :mod:`.trace` records pixel histories while tracing is on.
 """
