@@ -4,7 +4,7 @@ Why generated: the fragment program must be compiled *into* the loop (a call thr
 function pointer measured 1.1-1.6x slower on a 2-core machine), and a disabled test must
 cost nothing. So :data:`LOOP_TEMPLATE` is filled in with the program's import and call,
 the enabled features as module constants (``DEPTH_TEST = False``) and the fragment
-state unpacked from ``ops`` into locals named as in GL (``stencil_func``), written to
+state read from ``ops`` by the indices of :data:`OPS_LAYOUT`, written to
 a file in the compile cache (:func:`softpipe.compile_cache.cache_dir`, named with the hash
 of all softpipe sources) and imported; Numba folds the constant
 branches away and caches the machine code (keyed the same way), so a second process
@@ -42,6 +42,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import os
+import re
 import sys
 import textwrap
 from dataclasses import asdict, dataclass
@@ -62,8 +63,12 @@ OPS_LAYOUT = ("depth_func", "stencil_func", "stencil_ref", "stencil_value_mask",
               "blend_src_rgb", "blend_dst_rgb", "blend_src_alpha", "blend_dst_alpha",
               "color_mask_r", "color_mask_g", "color_mask_b", "color_mask_a")
 """The int64 ``ops`` array the loop reads, entry by entry: the :class:`FragmentOps` field
-of that name (``color_mask_r`` is ``color_mask[0]``). :func:`pack_ops` packs it and the
-generated loop unpacks it into locals of the same names, both from this list."""
+of that name (``color_mask_r`` is ``color_mask[0]``). :func:`pack_ops` packs it, and
+:data:`LOOP_TEMPLATE`, written with these names as GL would (``stencil_func``), reads each
+as ``ops[i]`` at its index in this list: :func:`loop_source` puts in the indices. Not as
+locals unpacked once: the parallel loop then keeps 16 more values live, which measured 8 %
+slower on the lecture's per-fragment reflection at 1024x768 (loads from ``ops`` stay in
+the L1 cache)."""
 
 TRACE_LAYOUT = ("triangle", "depth", "depth_before", "depth_after", "stencil_before",
                 "stencil_after", "stencil_passed", "depth_passed",
@@ -121,14 +126,13 @@ from softpipe.pipeline.raster import span
 {features}
 STEP = {step}
 HALF = {half}
+COLOR_MASK = {color_mask}
 
 
 @njit(parallel=True, cache={cache}, fastmath={{"contract"}})
 def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, bbox, plane,
               depth_offset, z, inv_w, vary, color, depth, stencil, ops, blend_color,
               uniforms, textures{trace_parameters}):
-    {unpack_ops}
-    color_mask = (color_mask_r, color_mask_g, color_mask_b, color_mask_a)
     {unpack_textures}
     n_tiles = tile_start.shape[0] - 1
     height, width = color.shape[0], color.shape[1]
@@ -212,7 +216,7 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
                             blend(src, dst, blend_src_rgb, blend_dst_rgb, blend_src_alpha,
                                   blend_dst_alpha, blend_color, not HDR)
                         for c in range(4):
-                            if ALL_CHANNELS or color_mask[c]:
+                            if ALL_CHANNELS or ops[COLOR_MASK + c]:
                                 if HDR:
                                     color[y, x, c] = src[c]
                                 else:
@@ -407,15 +411,18 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
               "trace_after": fill(TRACE_AFTER, shade=_literal(shade)).format(**_TRACE_FIELD),
               "shade": shade + TRACE_PROGRAM.format(**_TRACE_FIELD)} if trace else {
               "trace_before": "", "trace_after": "", "shade": shade}
-    code = {"unpack_ops": "\n".join(f"{name} = ops[{i}]" for i, name in enumerate(OPS_LAYOUT)),
-            "unpack_textures": "\n".join(f"texture_{i} = textures[{i}]"
+    code = {"unpack_textures": "\n".join(f"texture_{i} = textures[{i}]"
                                          for i in range(len(program.textures))),
             "hoist": "\n".join(hoist), **traced}
-    return fill(LOOP_TEMPLATE, **{name: _literal(piece) for name, piece in code.items()}).format(
+    source = fill(LOOP_TEMPLATE, **{name: _literal(piece) for name, piece in code.items()})
+    for index, name in enumerate(OPS_LAYOUT):
+        source = re.sub(rf"\b{name}\b", f"ops[{index}]", source)
+    return source.format(
         description=f"{program.module}.{program.name} with {', '.join(enabled) or 'no tests'}",
         program_import=(f"from {program.module} import {program.name} as _program\n"
                         f"PROGRAM = _program.kernel\n") if importable else "",
         features="\n".join(f"{name} = {on}" for name, on in switches.items()),
+        color_mask=OPS_LAYOUT.index("color_mask_r"),
         step=SUBPIXEL, half=SUBPIXEL // 2, cache=importable,
         trace_parameters=TRACE_PARAMETERS if trace else "")
 

@@ -1,6 +1,6 @@
 """The fragment-loop generator itself (softpipe.pipeline.raster.loop_source), without
 Numba: for every combination of features, traced and untraced, the generated source
-compiles, reads ``ops`` exactly as OPS_LAYOUT lays it out, names every trace field by its
+compiles, reads ``ops`` at the indices OPS_LAYOUT gives each GL name, names every trace field by its
 TRACE_LAYOUT index, and uses no name it does not define."""
 
 import ast
@@ -48,6 +48,23 @@ def undefined_names(source: str) -> set[str]:
     return read - bound
 
 
+def assert_reads_ops_by_layout(source: str) -> None:
+    """Every ``ops[...]`` the loop reads is an OPS_LAYOUT index, no GL name is left
+    unresolved, and the tests read the entries GL's rules name."""
+    at = {name: f"ops[{i}]" for i, name in enumerate(OPS_LAYOUT)}
+    for index in re.findall(r"\bops\[([^\]]+)\]", source):
+        assert index == "COLOR_MASK + c" or 0 <= int(index) < len(OPS_LAYOUT), index
+    assert f"COLOR_MASK = {OPS_LAYOUT.index('color_mask_r')}" in source
+    body = source.split('"""', 2)[2]
+    assert not [name for name in OPS_LAYOUT if re.search(rf"\b{name}\b", body)]
+    assert (f"compare({at['stencil_func']}, {at['stencil_ref']} & "
+            f"{at['stencil_value_mask']}," in source)
+    assert f"passed = compare({at['depth_func']}, zs, depth[y, x])" in source
+    assert f"op = {at['stencil_depth_pass']} if passed else {at['stencil_depth_fail']}" in source
+    assert (f"blend(src, dst, {at['blend_src_rgb']}, {at['blend_dst_rgb']}, "
+            f"{at['blend_src_alpha']}," in source)
+
+
 @pytest.mark.parametrize("trace", [False, True], ids=["untraced", "traced"])
 @pytest.mark.parametrize("program", PROGRAMS.values(), ids=PROGRAMS.keys())
 def test_every_feature_combination_compiles_and_follows_the_layouts(program, trace):
@@ -58,9 +75,7 @@ def test_every_feature_combination_compiles_and_follows_the_layouts(program, tra
             compile(source, "<loop>", "exec")
             missing = undefined_names(source) - ({"PROGRAM"} if not importable else set())
             assert not missing, (features, missing)
-            unpacked = re.findall(r"^    (\w+) = ops\[(\d+)\]$", source, re.M)
-            assert unpacked == [(name, str(i)) for i, name in enumerate(OPS_LAYOUT)]
-            assert len(re.findall(r"\bops\[", source)) == len(OPS_LAYOUT)   # nowhere else
+            assert_reads_ops_by_layout(source)
             for name, on in zip((f.name.upper() for f in fields(LoopFeatures)),
                                 (getattr(features, f.name) for f in fields(LoopFeatures)),
                                 strict=True):
