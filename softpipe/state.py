@@ -7,7 +7,8 @@ Defaults are GL's (OpenGL 2.1 spec, tables 6.9-6.20).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from copy import copy
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -67,9 +68,12 @@ class Lighting:
     material: Material = field(default_factory=Material)
 
     def snapshot(self) -> Lighting:
-        """A copy that later glLight/glMaterial calls do not change."""
-        return replace(self, lights=[replace(light) for light in self.lights],
-                       material=replace(self.material))
+        """A copy that later glLight/glMaterial calls do not change (shallow: those calls
+        put new arrays in, they never write into the ones held)."""
+        snapshot = copy(self)
+        snapshot.lights = [copy(light) for light in self.lights]
+        snapshot.material = copy(self.material)
+        return snapshot
 
 
 @dataclass

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from copy import copy
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def draw_state(ops: FragmentOps, raster: Rasterization, width: int, height: int)
     """The snapshot of the state objects ``ops`` and ``raster`` for a ``width`` x
     ``height`` framebuffer."""
     scissor = [ops.scissor] if ops.scissor_test else []
-    return DrawState(ops=replace(ops), raster=replace(raster),
+    return DrawState(ops=copy(ops), raster=copy(raster),
                      bounds=_intersection(width, height, [raster.viewport, *scissor]),
                      clear_bounds=_intersection(width, height, scissor))
 
