@@ -113,3 +113,19 @@ def test_the_checker_flags_an_upward_import(importer, imported):
     shared CLI helper importing a demo ...), each fed to the checker, are refused."""
     edges = back_edges([(importer, imported, "here")])
     assert len(edges) == 1 and importer in edges[0]
+
+
+def test_softpipe_examples_is_a_deprecated_alias_of_the_lecture_replays():
+    """Code written against the old name still runs, warned, on the same modules."""
+    import importlib
+    import sys
+
+    import softpipe.lecture
+
+    sys.modules.pop("softpipe.examples", None)
+    with pytest.warns(DeprecationWarning, match="softpipe.lecture"):
+        alias = importlib.import_module("softpipe.examples")
+    from softpipe.examples import mirror, shadow
+
+    assert mirror is softpipe.lecture.mirror and shadow is softpipe.lecture.shadow
+    assert alias.mirror is mirror

@@ -22,8 +22,10 @@ import time
 from pathlib import Path
 
 from ..cli import parse_size
+from . import output
 from .measure import MIN_REPEAT
 from .runner import run_technique
+from .techniques import TECHNIQUES
 
 
 def _machine() -> dict[str, object]:
@@ -42,7 +44,6 @@ def _machine() -> dict[str, object]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .techniques import TECHNIQUES
     parser = argparse.ArgumentParser(prog="python -m softpipe.report", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("techniques", nargs="*", metavar="TECHNIQUE",
@@ -74,7 +75,6 @@ def main(argv: list[str] | None = None) -> int:
 
 def write_report(selected, size: tuple[int, int], repeat: int, out: Path) -> int:
     """Run ``selected`` techniques and write every output into ``out``."""
-    from . import output
     started = time.perf_counter()
     progress = output.Progress(len(selected))
     plots = output.plot_available()
