@@ -35,7 +35,7 @@ from .pipeline.draw import DrawState, draw_state
 from .pipeline.trace import PixelHistory, PixelTrace
 from .programs.fixed_function import FIXED_FUNCTION
 from .programs.program import Program
-from .state import FragmentOps, Lighting, Rasterization
+from .state import CLEAR_VALUES, FragmentOps, Lighting, Rasterization
 from .validation import (
     boolean,
     enum,
@@ -98,7 +98,7 @@ class Context:
         self.ops = FragmentOps(scissor=(0, 0, width, height))
         self.raster = Rasterization(viewport=(0, 0, width, height))
         self.lighting = Lighting()
-        self.clear_values = {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}
+        self.clear_values = dict(CLEAR_VALUES)
         """What glClearColor, glClearDepth and glClearStencil set."""
         self._current_color = np.array([1.0, 1.0, 1.0, 1.0])
         self._stacks = {gl.MODELVIEW: [np.eye(4)], gl.PROJECTION: [np.eye(4)]}

@@ -114,3 +114,8 @@ class Rasterization:
     polygon_offset_units: float = 0.0
     viewport: tuple[int, int, int, int] = (0, 0, 0, 0)
     depth_range: tuple[float, float] = (0.0, 1.0)
+
+
+CLEAR_VALUES = {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}
+"""GL's initial glClearColor, glClearDepth and glClearStencil (what a new framebuffer is
+cleared to); copy it before changing it."""

@@ -39,7 +39,7 @@ from ..pipeline.draw import DrawState, draw_state
 from ..programs.fixed_function import FIXED_FUNCTION
 from ..programs.glsl import GLSLProgram
 from ..programs.program import Program
-from ..state import FragmentOps, Rasterization
+from ..state import CLEAR_VALUES, FragmentOps, Rasterization
 from . import calls
 from .fixed_function import FIXED_FUNCTION_GLSL, fixed_function_attributes, lighting_uniforms
 from .framebuffer import GLFramebuffer
@@ -72,7 +72,7 @@ class GLDevice:
         fresh = draw_state(FragmentOps(scissor=(0, 0, width, height)),
                            Rasterization(viewport=(0, 0, width, height)), width, height)
         self.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT,
-                   {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}, fresh)
+                   CLEAR_VALUES, fresh)
 
     def release(self) -> None:
         """Delete the GL framebuffer and resident buffers now (otherwise done when this
