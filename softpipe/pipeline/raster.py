@@ -81,6 +81,8 @@ The traced loop's code names each field by its index in this list."""
 
 _TRACE_FIELD = {name.removesuffix("_r"): i for i, name in enumerate(TRACE_LAYOUT)
                 if not name.endswith(("_g", "_b", "_a"))}
+"""The trace code's ``{field}`` placeholders: each scalar field's index, and for each RGBA
+block (``color_before``, ``program_color``, ``color_after``) the index of its red entry."""
 
 
 @dataclass(frozen=True)
