@@ -21,18 +21,19 @@ The Cg Tutorial, appendix E (standard library) and chapter 7; the lecture's sect
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dot(a, b) -> float:
     """dot(a, b) of two 3-tuples."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def normalize(v):
     """v / |v| without overflow or underflow: scaled by the largest |component| first (an
     infinite component counts as +-1, the finite ones then as 0). The zero vector for
@@ -53,14 +54,14 @@ def normalize(v):
     return (x * inv, y * inv, z * inv)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def reflect(i, n):
     """reflect(I, N) = I - 2 (N . I) N (slide 1b; N unit length)."""
     k = 2.0 * dot(n, i)
     return (i[0] - k * n[0], i[1] - k * n[1], i[2] - k * n[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cos_t_squared(eta: float, eta_cos_i: float) -> float:
     """cosT^2 = 1 - eta^2 (1 - cosI^2) as (1 - eta)(1 + eta) + (eta cosI)^2: equal in exact
     arithmetic, but 1 - cosI^2 loses cosI^2 when |cosI| < 1e-8, so the literal form
@@ -69,7 +70,7 @@ def cos_t_squared(eta: float, eta_cos_i: float) -> float:
     return (1.0 - eta) * (1.0 + eta) + eta_cos_i * eta_cos_i
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def refract(i, n, eta: float):
     """Cg's refract(I, N, etaRatio), I and N unit length (slide 3b):
 
@@ -86,7 +87,7 @@ def refract(i, n, eta: float):
     return (eta * i[0] + k * n[0], eta * i[1] + k * n[1], eta * i[2] + k * n[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def refract_slide(i, n, r: float):
     """The slide's form t = r i + (w - k) n, w = -(i . n) r, k = sqrt(1 + (w - r)(w + r)).
 
@@ -104,14 +105,14 @@ def refract_slide(i, n, r: float):
     return (r * i[0] + (w - k) * n[0], r * i[1] + (w - k) * n[1], r * i[2] + (w - k) * n[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def refract_small_angle(i, n, c: float):
     """The slide's approximation for small incidence angles: t = normalize(-c n + i)
     (c about 1 for water)."""
     return normalize((i[0] - c * n[0], i[1] - c * n[1], i[2] - c * n[2]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fresnel_empirical(i, n, bias: float, scale: float, power: float, clamp: bool) -> float:
     """bias + scale (1 + I . N)^power (slide 3c), clamped to [0, 1] if ``clamp`` (the
     slide's reflectionCoefficient; Cg's vertex program C7E5v leaves it unclamped).
@@ -121,7 +122,7 @@ def fresnel_empirical(i, n, bias: float, scale: float, power: float, clamp: bool
     return min(max(value, 0.0), 1.0) if clamp else value
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fresnel_exact(i, n, eta: float) -> float:
     """Reflectance of unpolarized light at a dielectric interface (the Fresnel
     equations), eta = n1 / n2, I and N unit length: (R_s + R_p) / 2 with
@@ -138,14 +139,18 @@ def fresnel_exact(i, n, eta: float) -> float:
     return 0.5 * (rs * rs + rp * rp)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lerp(a, b, t: float):
     """lerp(a, b, t) = a + t (b - a) of two 4-tuples (colours)."""
     return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]),
             a[2] + t * (b[2] - a[2]), a[3] + t * (b[3] - a[3]))
 
 
-@njit(cache=True)
+# The row loops are inlined into one cached kernel per function: a cached Numba function
+# that receives another jitted function as an argument misses its disk cache and
+# compiles again in every process (numba issue 9237).
+
+@njit(inline="always")
 def _rows_of_one(function, a):
     out = np.empty((a.shape[0], 3))
     for row in range(a.shape[0]):
@@ -153,7 +158,7 @@ def _rows_of_one(function, a):
     return out
 
 
-@njit(cache=True)
+@njit(inline="always")
 def _rows_of_two(function, a, b):
     out = np.empty((a.shape[0], 3))
     for row in range(a.shape[0]):
@@ -161,13 +166,45 @@ def _rows_of_two(function, a, b):
     return out
 
 
-@njit(cache=True)
+@njit(inline="always")
 def _rows_of_three(function, a, b, scalar):
     out = np.empty((a.shape[0], 3))
     for row in range(a.shape[0]):
         out[row] = function((a[row, 0], a[row, 1], a[row, 2]), (b[row, 0], b[row, 1], b[row, 2]),
                             scalar[row])
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def _normalize_rows(a):
+    return _rows_of_one(normalize, a)
+
+
+@njit(cache=True, error_model="numpy")
+def _reflect_rows(a, b):
+    return _rows_of_two(reflect, a, b)
+
+
+@njit(cache=True, error_model="numpy")
+def _refract_rows(a, b, scalar):
+    return _rows_of_three(refract, a, b, scalar)
+
+
+@njit(cache=True, error_model="numpy")
+def _refract_slide_rows(a, b, scalar):
+    return _rows_of_three(refract_slide, a, b, scalar)
+
+
+@njit(cache=True, error_model="numpy")
+def _refract_small_angle_rows(a, b, scalar):
+    return _rows_of_three(refract_small_angle, a, b, scalar)
+
+
+_CACHED_ROWS = {normalize: _normalize_rows, reflect: _reflect_rows, refract: _refract_rows,
+                refract_slide: _refract_slide_rows,
+                refract_small_angle: _refract_small_angle_rows}
+"""The functions the lecture's vertex programs apply per vertex, each with its cached
+kernel; any other function goes through the generic loop, compiled once per process."""
 
 
 def per_vertex(function, a: np.ndarray, b: np.ndarray | None = None, scalar=None) -> np.ndarray:
@@ -189,10 +226,11 @@ def per_vertex(function, a: np.ndarray, b: np.ndarray | None = None, scalar=None
     (N, 3) float64
     """
     a = np.ascontiguousarray(a, dtype=np.float64)
+    cached = _CACHED_ROWS.get(function)
     if b is None:
-        return _rows_of_one(function, a)
+        return (cached or partial(_rows_of_one, function))(a)
     b = np.ascontiguousarray(b, dtype=np.float64)
     if scalar is None:
-        return _rows_of_two(function, a, b)
+        return (cached or partial(_rows_of_two, function))(a, b)
     scalar = np.broadcast_to(np.asarray(scalar, dtype=np.float64), (len(a),))
-    return _rows_of_three(function, a, b, np.ascontiguousarray(scalar))
+    return (cached or partial(_rows_of_three, function))(a, b, np.ascontiguousarray(scalar))

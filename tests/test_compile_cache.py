@@ -75,3 +75,32 @@ def test_only_softpipe_s_functions_go_to_its_keyed_cache(tmp_path):
     assert not any("user_code" in path.name for path in cache.rglob("*"))
     assert any(path.name.startswith("user_code.twice")
                for path in (tmp_path / "__pycache__").glob("*.nbi"))
+
+
+DRAW_EVERY_DEMO = """
+import softpipe as sp
+from softpipe.demo import DEMOS, Frame
+for entry in DEMOS.values():
+    entry.draw(sp.Context(48, 32), Frame())
+"""
+
+
+def cache_listing(cache: Path) -> dict[str, int]:
+    return {str(path.relative_to(cache)): path.stat().st_size
+            for path in cache.rglob("*") if path.is_file()}
+
+
+def test_drawing_every_demo_again_leaves_the_cache_as_it_was(tmp_path):
+    """Warm means warm: once a process has drawn every demo, later processes load all of
+    it (loops, samplers, the vertex programs' per-vertex kernels) and write nothing: a
+    function whose cache misses would add a new .nbc file in each of them."""
+    environment = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    environment["SOFTPIPE_CACHE_DIR"] = str(tmp_path)
+    listings = []
+    for _ in range(3):
+        subprocess.run([sys.executable, "-c", DRAW_EVERY_DEMO], env=environment, check=True,
+                       capture_output=True, text=True, timeout=1200)
+        listings.append(cache_listing(tmp_path))
+    assert listings[0], "nothing was cached"
+    assert listings[1] == listings[0]
+    assert listings[2] == listings[0]
