@@ -131,7 +131,7 @@ HALF = {half}
 COLOR_MASK = {color_mask}
 
 
-@njit(parallel=True, cache={cache}, fastmath={{"contract"}})
+@njit(parallel=True, cache={cache}, fastmath={{"contract"}}, error_model="numpy")
 def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, bbox, plane,
               depth_offset, z, inv_w, vary, color, depth, stencil, ops, blend_color,
               uniforms, textures{trace_parameters}):

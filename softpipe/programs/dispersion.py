@@ -42,7 +42,7 @@ from .world_space import world_vertices
 FRESNEL = ("empirical", "clamped", "exact")
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dispersed_color(environment, r, t_red, t_green, t_blue, reflection_factor):
     """C7E6f's body: lerp(refracted (one lookup per channel), reflected, factor)."""
     reflected = texture_cube(environment, r[0], r[1], r[2])
@@ -74,7 +74,7 @@ def dispersion_per_fragment(I, N, etaRatio, fresnelBias, fresnelScale, fresnelPo
                            refract(i, n, etaRatio[1]), refract(i, n, etaRatio[2]), factor)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fresnel_rows(i, n, fresnel, eta, bias, scale, power):
     out = np.empty(i.shape[0])
     for row in range(i.shape[0]):

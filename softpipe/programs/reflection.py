@@ -43,14 +43,14 @@ from .world_space import world_vertices
 ENVIRONMENTS = ("cube", "latlong", "spheremap")
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def decal_lerp(decal_map, uv, uv_dx, uv_dy, other, amount):
     """lerp(tex2D(decalMap, uv), other, amount): the decal with its own filters."""
     decal = texture_2d(decal_map, uv[0], uv[1], uv_dx[0], uv_dx[1], uv_dy[0], uv_dy[1])
     return lerp(decal, other, amount)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def reflect_per_fragment(i, n):
     """R = reflect(I, normalize(N)) from the interpolated I and N."""
     return reflect(i, normalize(n))
@@ -114,7 +114,7 @@ def reflection_vertex_indices(texCoord, envCoord, texCoord_dx, texCoord_dy, refl
     return decal_lerp(decalMap, texCoord, texCoord_dx, texCoord_dy, reflected, reflectivity)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _map_coords_rows(directions, spheremap):
     out = np.empty((directions.shape[0], 2))
     for row in range(directions.shape[0]):

@@ -17,7 +17,7 @@ from numba import njit
 from .sampling import sample_face, unit_direction
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def latlong_coords(rx, ry, rz):
     """``(u, v)`` of direction r (module docstring). The arccos argument is clamped to
     [-1, 1]; r is normalized first (:func:`~softpipe.textures.sampling.unit_direction`:
@@ -33,7 +33,7 @@ def latlong_coords(rx, ry, rz):
     return u, rho / math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def texture_latlong(sampler, rx, ry, rz):
     """The lat-long map's colour along r: level 0 at :func:`latlong_coords` with the
     magnification filter (lambda 0).

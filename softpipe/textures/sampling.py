@@ -43,7 +43,10 @@ The path from a level choice to the texel reads is inlined into its caller
 (``inline='always'``): each call that passes the sampler's arrays on would otherwise
 count references on them per fragment, which both threads contend for. Measured on a
 512x512 bilinear decal: 60 -> 45 ms on 1 thread, 36 -> 24 ms on 2, for about 2 s more
-of first compile.
+of first compile. Every function here is compiled with ``error_model="numpy"``: no path
+can raise (none needs to), and a raise path keeps Numba from pruning that reference
+counting. ``texture_2d`` computes lambda only when the minification and magnification
+filters differ: with one filter for both, lambda cannot change the result.
 """
 
 from __future__ import annotations
@@ -72,7 +75,7 @@ _HUGE = 1e300
 _MAX_LOD = 1000.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wrap_coordinate(s, mode):
     """A finite texture coordinate with the same texels as ``s`` under ``mode``:
     NaN -> 0; REPEAT to [0, 1), MIRRORED_REPEAT to [0, 2) (their periods, exactly in
@@ -87,10 +90,12 @@ def wrap_coordinate(s, mode):
     return min(max(s, -1.0), 2.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wrap_index(i, size, mode):
     """GL 4.6 table 8.20's wrap(i) of an integer texel index, then clamped into
     [0, size - 1] (a no-op for exact arithmetic; the bounds guarantee)."""
+    if 0 <= i < size:                  # every mode's wrap is i itself: no division
+        return i
     if mode == REPEAT:
         i = i % size
     elif mode == MIRRORED_REPEAT:
@@ -100,7 +105,7 @@ def wrap_index(i, size, mode):
     return min(max(i, 0), size - 1)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True, inline='always', error_model="numpy")
 def texel(texels, base, width, i, j):
     """The RGBA texel (i, j) of the face image starting at ``texels[base]``; the index
     is kept inside the store, so a 2D sampler given to a cube lookup (faces 1-5) still
@@ -110,7 +115,7 @@ def texel(texels, base, width, i, j):
             float(texels[k, 3]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def linear_footprint(s, t, width, height):
     """LINEAR's lower-left texel (i0, j0) and weights (alpha, beta): u = s w - 1/2."""
     u = s * width - 0.5
@@ -120,7 +125,7 @@ def linear_footprint(s, t, width, height):
     return int(fu), int(fv), u - fu, v - fv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mix(c0, c1, f):
     """(1 - f) c0 + f c1 per channel, evaluated as c0 + f (c1 - c0) (as llvmpipe's lerp):
     equal texels give themselves exactly, which the weighted sum, whose weights round to a
@@ -130,7 +135,7 @@ def mix(c0, c1, f):
             c0[2] + f * (c1[2] - c0[2]), c0[3] + f * (c1[3] - c0[3]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bilinear(c00, c10, c01, c11, alpha, beta):
     """GL's LINEAR weighting of four texels (eq. 8.22), as two lerps along s and one
     along t (:func:`mix`; the same value in exact arithmetic, and exact for equal
@@ -138,7 +143,7 @@ def bilinear(c00, c10, c01, c11, alpha, beta):
     return mix(mix(c00, c10, alpha), mix(c01, c11, alpha), beta)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True, inline='always', error_model="numpy")
 def sample_level(sampler, face, level, s, t, linear):
     """NEAREST (``linear=False``) or LINEAR filtering of one face of one level, with the
     sampler's wrap modes (a 2D texture has the one face 0)."""
@@ -162,7 +167,7 @@ def sample_level(sampler, face, level, s, t, linear):
                     alpha, beta)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True, inline='always', error_model="numpy")
 def level_choice(params, n_levels, lod):
     """GL 4.6 8.14-8.15: which levels a lambda uses and how, as
     ``(level0, level1, fraction, linear)``: the result is
@@ -193,7 +198,7 @@ def level_choice(params, n_levels, lod):
     return d, d + 1, lod - d, linear
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True, inline='always', error_model="numpy")
 def sample_face(sampler, face, s, t, lod):
     """Filter one face of a sampler at lambda ``lod`` (GL 4.6 8.14-8.15)."""
     level0, level1, fraction, linear = level_choice(sampler[2], sampler[1].shape[0], lod)
@@ -203,7 +208,7 @@ def sample_face(sampler, face, s, t, lod):
     return mix(c0, filter_level(sampler, face, level1, s, t, linear), fraction)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True, inline='always', error_model="numpy")
 def filter_level(sampler, face, level, s, t, linear):
     """One level's NEAREST or LINEAR result; LINEAR across cube faces when seamless."""
     if linear and sampler[2][SEAMLESS]:
@@ -211,7 +216,7 @@ def filter_level(sampler, face, level, s, t, linear):
     return sample_level(sampler, face, level, s, t, linear)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def scale_factor(s_dx, t_dx, s_dy, t_dy, width, height):
     """lambda = log2(rho), rho = max(|d(s w, t h)/dx|, |d(s w, t h)/dy|) (GL 4.6 eq. 8.7,
     the exact lengths, not the allowed max-of-components approximation); -inf for zero
@@ -224,7 +229,7 @@ def scale_factor(s_dx, t_dx, s_dy, t_dy, width, height):
     return math.log2(rho)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def texture_2d(sampler, s, t, s_dx, t_dx, s_dy, t_dy):
     """GLSL ``texture(sampler2D, vec2(s, t))`` given the coordinates' screen-space
     derivatives (a fragment program's ``uv_dx``, ``uv_dy``): lambda from them at level 0,
@@ -243,12 +248,14 @@ def texture_2d(sampler, s, t, s_dx, t_dx, s_dy, t_dy):
     -------
     (r, g, b, a) : tuple of 4 floats
     """
-    levels = sampler[1]
+    levels, params = sampler[1], sampler[2]
+    if params[MIN_FILTER] == params[MAG_FILTER]:     # one filter at any lambda: none needed
+        return sample_face(sampler, 0, s, t, 0.0)
     lod = scale_factor(s_dx, t_dx, s_dy, t_dy, levels[0, 2], levels[0, 1])
     return sample_face(sampler, 0, s, t, lod)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def texture_2d_lod(sampler, s, t, lod):
     """GLSL ``textureLod(sampler2D, vec2(s, t), lod)``: lambda given.
 
@@ -270,7 +277,7 @@ def texture_2d_lod(sampler, s, t, lod):
 
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unit_direction(rx, ry, rz):
     """r / |r| by :func:`softpipe.cg.normalize` (no overflow or underflow; an
     infinite component counts as +-1, the others as 0); (0, 0, 1) for the zero vector
@@ -283,7 +290,7 @@ def unit_direction(rx, ry, rz):
 
 # -- cube maps (GL 4.6 section 8.13) -----------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cube_face(rx, ry, rz):
     """GL 4.6 table 8.19 ("Selection of cube map images"): ``(face, s, t)`` of direction r,
     faces numbered 0..5 for +X, -X, +Y, -Y, +Z, -Z, ``s = (sc / |ma| + 1) / 2``,
@@ -320,7 +327,7 @@ def cube_face(rx, ry, rz):
     return face, 0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cube_direction(face, s, t):
     """The inverse of :func:`cube_face`: the direction (on the cube |r|_inf = 1) that
     face ``face`` (0..5: +X, -X, +Y, -Y, +Z, -Z) shows at (s, t)."""
@@ -339,7 +346,7 @@ def cube_direction(face, s, t):
     return -sc, -tc, -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cube_texel(texels, base, size, face, i, j):
     """Texel (i, j) of a face, where i or j may be one step outside it: that texel is
     then the adjacent face's texel across the edge (GL 4.6 8.13.1), found by looking up
@@ -353,7 +360,7 @@ def _cube_texel(texels, base, size, face, i, j):
     return texel(texels, base + other * size * size, size, i, j)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def seamless_linear(sampler, face, level, s, t):
     """LINEAR filtering of a cube map level with GL_TEXTURE_CUBE_MAP_SEAMLESS (GL 4.6
     8.13.1): texels of the 2x2 footprint beyond an edge come from the adjacent face. At
@@ -383,7 +390,7 @@ def seamless_linear(sampler, face, level, s, t):
     return bilinear(c00, c10, c01, c11, alpha, beta)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def texture_cube_lod(sampler, rx, ry, rz, lod):
     """GLSL ``textureLod(samplerCube, r, lod)``: the face and (s, t) by
     :func:`cube_face`, then that face filtered at lambda ``lod``.
@@ -405,7 +412,7 @@ def texture_cube_lod(sampler, rx, ry, rz, lod):
     return sample_face(sampler, face, s, t, lod)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def texture_cube(sampler, rx, ry, rz):
     """GLSL ``textureLod(samplerCube, r, 0.0)``: level 0 with the magnification filter
     (lambda = 0), the lookup of the lecture's texCUBE.

@@ -25,7 +25,7 @@ from numba import njit
 from .sampling import sample_face, unit_direction
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sphere_map_normal(rx, ry, rz):
     """The lecture's mirror-sphere normal ``n = (r_x, r_y, r_z + 1) / m'`` for the unit
     r, ``m' = sqrt(r_x^2 + r_y^2 + (r_z + 1)^2)``; (1, 0, 0) at r = (0, 0, -1)."""
@@ -36,7 +36,7 @@ def sphere_map_normal(rx, ry, rz):
     return x / half, y / half, (z + 1.0) / half
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sphere_map_coords(rx, ry, rz):
     """GL_SPHERE_MAP's ``(s, t)`` of r (module docstring); (1, 1/2) at r = (0, 0, -1)."""
     x, y, z = unit_direction(rx, ry, rz)
@@ -46,7 +46,7 @@ def sphere_map_coords(rx, ry, rz):
     return x / m + 0.5, y / m + 0.5
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def texture_sphere_map(sampler, rx, ry, rz):
     """The sphere map's colour along r: level 0 at :func:`sphere_map_coords` with the
     magnification filter (lambda 0).

@@ -257,7 +257,7 @@ def _lods(lod, n: int) -> np.ndarray:
     return np.ascontiguousarray(lods)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sample_kernel(sampler, points, lods, cube, out):
     for k in range(points.shape[0]):
         if cube:
