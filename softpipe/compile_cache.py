@@ -75,3 +75,50 @@ def install_keyed_cache() -> None:
             return super().from_function(py_func, py_file)
 
     impl._locator_classes.insert(0, SoftpipeCacheLocator)
+
+
+def _size(path: Path) -> int:
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file()) if path.is_dir() \
+        else path.stat().st_size
+
+
+def stale_entries() -> list[Path]:
+    """What no draw of this softpipe can use: the Numba folders of other SOURCES_HASH
+    values, and generated loops whose machine code is not under :func:`keyed_dir`
+    (loops of other versions; a current one that was never compiled is rebuilt)."""
+    numba_root = cache_dir() / "numba"
+    stale = [folder for folder in sorted(numba_root.glob("*"))
+             if folder.is_dir() and folder.name != SOURCES_HASH]
+    compiled = {path.name.split(".rasterize-")[0]
+                for path in keyed_dir().rglob("*.rasterize-*.nbi")}
+    stale += [loop for loop in sorted(cache_dir().glob("softpipe_loop_*.py"))
+              if loop.stem not in compiled]
+    return stale
+
+
+def cache_info() -> dict[str, object]:
+    """The cache folder, its size in bytes, the current key and how much is stale."""
+    root = cache_dir()
+    stale = stale_entries() if root.is_dir() else []
+    return {"folder": str(root), "bytes": _size(root) if root.is_dir() else 0,
+            "sources_hash": SOURCES_HASH, "stale_entries": len(stale),
+            "stale_bytes": sum(_size(path) for path in stale)}
+
+
+def clear_cache(stale_only: bool = False) -> int:
+    """Delete the whole cache folder (or, with ``stale_only``, :func:`stale_entries`);
+    returns the bytes freed. Safe while no softpipe process is drawing: anything deleted
+    is compiled again when next needed."""
+    import shutil
+
+    root = cache_dir()
+    if not root.is_dir():
+        return 0
+    doomed = stale_entries() if stale_only else [root]
+    freed = sum(_size(path) for path in doomed)
+    for path in doomed:
+        if path.is_dir():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
+    return freed

@@ -21,7 +21,8 @@ LAYERS = (
     ("lecture", ("softpipe.lecture",)),
     ("teaching", ("softpipe.teaching",)),
     ("cli", ("softpipe.cli",)),
-    ("apps", ("softpipe.demo", "softpipe.bench", "softpipe.report", "softpipe.examples")),
+    ("apps", ("softpipe.demo", "softpipe.bench", "softpipe.report", "softpipe.examples",
+              "softpipe.__main__")),
 )
 """Bottom first. ``softpipe`` (the package's ``__init__``: ``import softpipe as sp``) sits
 with the Context it exports; ``softpipe.examples`` is the deprecated alias of the
