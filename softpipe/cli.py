@@ -5,6 +5,8 @@ loader of ``--mesh``. Used by ``python -m softpipe.demo``, ``python -m softpipe.
 from __future__ import annotations
 
 import argparse
+import logging
+import sys
 from pathlib import Path
 
 import trimesh
@@ -12,6 +14,17 @@ import trimesh
 from .context import MAX_VIEWPORT
 
 MAX_FRAMES = 360
+
+
+def show_compiling() -> None:
+    """Print softpipe's progress messages (the logger ``"softpipe"`` at INFO, such as
+    "compiling the fragment loop of ...") on stderr, so a cold first run is not silent."""
+    log = logging.getLogger("softpipe")
+    if not log.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        log.addHandler(handler)
+    log.setLevel(logging.INFO)
 
 
 def parse_size(text: str) -> tuple[int, int]:

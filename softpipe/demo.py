@@ -24,7 +24,7 @@ import numpy as np
 import trimesh
 
 import softpipe as sp
-from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size
+from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size, show_compiling
 from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
 from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
@@ -82,8 +82,26 @@ def place(model: trimesh.Trimesh, size: float, centre=(0.0, 0.0, 0.0),
           bottom: float | None = None, rgb=(0.75, 0.78, 0.85)) -> sp.Mesh:
     """A copy of ``model`` scaled so its largest extent is ``size``, its bounding box
     centred on ``centre`` (or, with ``bottom``, standing on y = bottom); a mesh without
-    vertex colours gets the colour ``rgb``."""
+    vertex colours gets the colour ``rgb``. Every frame of an animation asks for the same
+    placement of the same ``--mesh``: it is made once (for the latest model only)."""
     size = positive_finite("size", size)
+    key = (size, tuple(centre), bottom, tuple(rgb))
+    placed = _PLACED.get(key)
+    if placed is not None and placed[0] is model:
+        return placed[1]
+    if any(kept is not model for kept, _ in _PLACED.values()):
+        _PLACED.clear()
+    mesh = _placed(model, size, centre, bottom, rgb)
+    _PLACED[key] = (model, mesh)
+    return mesh
+
+
+_PLACED: dict[tuple, tuple[trimesh.Trimesh, sp.Mesh]] = {}
+
+
+def _placed(model: trimesh.Trimesh, size: float, centre, bottom: float | None,
+            rgb) -> sp.Mesh:
+    """:func:`place` without the memo."""
     model = model.copy()
     model.apply_translation(-model.bounding_box.centroid)
     model.apply_scale(size / max(model.extents.max(), 1e-12))
@@ -397,6 +415,7 @@ def main(argv: list[str] | None = None) -> int:
             model = load_model(args.mesh)
         except ValueError as error:
             parser.exit(2, f"{parser.prog}: error: {error}\n")
+    show_compiling()
     chosen = DEMOS[args.name]
     size = args.size or chosen.size
     images: dict[str, list[np.ndarray]] = {"": [], "-depth": [], "-stencil": []}

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import logging
 import os
 import re
 import sys
@@ -50,13 +51,15 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numba import njit
 
-from ..compile_cache import SOURCES_HASH, cache_dir
+from ..compile_cache import SOURCES_HASH, cache_dir, keyed_dir
 from ..programs.program import FragmentProgram
 from ..state import FragmentOps
 from .framebuffer import Framebuffer
 from .setup import SUBPIXEL, SetupTriangles
 
 TILE_SIZE = 64
+
+_LOG = logging.getLogger("softpipe")
 
 OPS_LAYOUT = ("depth_func", "stencil_func", "stencil_ref", "stencil_value_mask",
               "stencil_fail", "stencil_depth_fail", "stencil_depth_pass", "stencil_write_mask",
@@ -439,6 +442,8 @@ def _build(program: FragmentProgram, features: LoopFeatures, trace: bool):
     importable = program.importable
     source = loop_source(program, features, trace, importable)
     if not importable:
+        _LOG.info("softpipe: compiling the fragment loop of %s in memory (a program defined "
+                  "in __main__ or a notebook: once per process; typically 5-30 s)", program.name)
         namespace = {"PROGRAM": program.kernel, "__name__": "softpipe_generated_loop"}
         exec(compile(source, f"<softpipe loop for {program.name}>", "exec"), namespace)
         return namespace["rasterize"]
@@ -452,6 +457,10 @@ def _build(program: FragmentProgram, features: LoopFeatures, trace: bool):
         temporary = path.with_suffix(f".{os.getpid()}.tmp")
         temporary.write_text(source)
         os.replace(temporary, path)
+    if not any(keyed_dir().rglob(f"{name}.rasterize-*.nbi")):
+        _LOG.info("softpipe: compiling the fragment loop of %s (its first use with these "
+                  "tests enabled; typically 5-30 s, once: later runs load it from %s)",
+                  program.name, folder)
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
