@@ -1,13 +1,16 @@
 """``python -m softpipe.bench``: frame times per stage, against llvmpipe in the same run.
 
-The scene: a lit icosphere (GL 1.x lighting, one directional light with specular,
-depth test, back-face culling) at 512x512 and 1024x768, with about 1k, 20k and 300k
-triangles. For each, softpipe's median ms per frame (clear + draw) is split by
-stage, and the same calls are drawn by Mesa llvmpipe through the GL twin
-(:mod:`softpipe.gl`, vertex buffers resident as a GL program keeps them, timed up to
-glFinish). It also measures a fresh process's first frame with an empty and with a warm
-compile cache, the peak memory of a frame, and what the pixel history costs: the
-mirror replay untraced and with 1, 16 and 256 traced pixels, alternating frame by frame.
+The headline rows are the lecture's programs, each drawn by softpipe and by its GLSL twin
+on Mesa llvmpipe (:mod:`softpipe.gl`, vertex buffers resident as a GL program keeps them,
+timed up to glFinish): reflection (C7E1v/C7E2f, 256x256 decal and 256x256 cube map, LINEAR,
+R per fragment and per vertex), refraction (C7E3v/C7E4f), dispersion (C7E5v/C7E6f per
+fragment) on a textured sphere, and bump mapping (C8E1v/C8E2f with the normalization cube
+map, specular) on a tessellated wall, at 512x512 and 1024x768 with about 1k, 20k, 300k and
+1.3M triangles; then the lit, untextured sphere of GL 1.x lighting. For each row: the
+median ms per frame (clear + draw) split by stage, llvmpipe's, the ratio, the raster
+stage's ns per covered pixel, the peak traced memory of a frame and the share of pixels
+on which the two images agree within 2/255. It also measures a fresh process's first
+frame with an empty and with a warm compile cache, and what the pixel history costs.
 Timings vary by up to ~1.6x between runs on a shared 2-core machine; ratios within one
 run are steadier. Nothing here is a test.
 """
@@ -22,28 +25,45 @@ import sys
 import tempfile
 import time
 import tracemalloc
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
 
-import trimesh
+import numpy as np
 
 import softpipe as sp
 from softpipe.lecture import mirror
+from softpipe.lecture.environment import procedural_environment
+from softpipe.lecture.envmaps import render_cube_map
+from softpipe.shapes import uv_sphere, wall
+from softpipe.textures import checker_decal, normalization_cube_map
+from softpipe.textures.normal_maps import normal_map_from_height
 
 SIZES = ((512, 512), (1024, 768))
-SUBDIVISIONS = (3, 5, 7)                  # 1,280, 20,480 and 327,680 triangles
+SPHERE_RINGS = (18, 72, 286, 572)
+"""uv_sphere(1, r, 2 r): about 4 r^2 triangles (1.3k, 20.6k, 327k, 1.31M)."""
+WALL_CELLS = (25, 101, 404, 808)
+"""wall(1, c): 2 c^2 triangles (1.25k, 20.4k, 326k, 1.31M)."""
 STAGES = ("vertex", "clip", "setup", "raster")
+EYE = np.array([0.0, 0.0, 3.0])
 
 
-def set_up_scene(ctx) -> None:
-    """The benchmark's GL state: perspective camera, one white directional light."""
+def set_up_camera(ctx) -> None:
+    """The benchmark's camera: 45 degrees, looking at the origin from (0, 0, 3)."""
     ctx.clear_color(0.1, 0.1, 0.15, 1.0)
     ctx.enable(sp.DEPTH_TEST)
     ctx.enable(sp.CULL_FACE)
-    ctx.enable(sp.LIGHTING)
-    ctx.enable(sp.LIGHT0)
     ctx.matrix_mode(sp.PROJECTION)
     ctx.perspective(45.0, ctx.width / ctx.height, 0.1, 10.0)
     ctx.matrix_mode(sp.MODELVIEW)
-    ctx.look_at((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    ctx.look_at(tuple(EYE), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+
+
+def set_up_scene(ctx) -> None:
+    """The lit scene's GL state: the camera and one white directional light."""
+    set_up_camera(ctx)
+    ctx.enable(sp.LIGHTING)
+    ctx.enable(sp.LIGHT0)
     ctx.light(sp.LIGHT0, sp.POSITION, (1.0, 1.0, 1.0, 0.0))
     ctx.material(sp.FRONT, sp.SPECULAR, (1.0, 1.0, 1.0, 1.0))
     ctx.material(sp.FRONT, sp.SHININESS, 32.0)
@@ -54,76 +74,169 @@ def frame(ctx, mesh) -> None:
     ctx.draw(mesh)
 
 
-def time_softpipe(size, mesh, repeat: int) -> dict[str, float]:
-    ctx = sp.Context(*size)
-    set_up_scene(ctx)
+@lru_cache(maxsize=1)
+def _textures() -> dict:
+    """The programs' textures: a 256x256 checker decal, the courtyard as a 256x256 cube
+    map, a bumpy normal map and the 32x32 normalization cube map."""
+    j, i = np.mgrid[0:256, 0:256] / 256.0
+    height = 0.5 + 0.5 * np.sin(8 * np.pi * i) * np.sin(8 * np.pi * j)
+    return {"decalMap": checker_decal(256, 8),
+            "environmentMap": render_cube_map(procedural_environment, (0.0, 0.0, 0.0), 256),
+            "normalMap": normal_map_from_height(height, scale=2.0),
+            "normalizeCube": normalization_cube_map(32)}
+
+
+def _environment_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...]):
+    def draw(ctx, mesh) -> None:
+        textures = _textures()
+        ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
+        ctx.draw(mesh, program, uniforms={"modelToWorld": np.eye(4), "eyePositionW": EYE,
+                                          **uniforms},
+                 textures={name: textures[name] for name in names})
+    return draw
+
+
+def _bump_draw(ctx, mesh) -> None:
+    textures = _textures()
+    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
+    ctx.draw(mesh, sp.programs.bump_program("cube", specular=True),
+             uniforms={"lightPosition": np.array([0.6, 0.5, 0.8]), "eyePosition": EYE,
+                       "ambient": 0.1, "diffuseColor": np.array([0.75, 0.35, 0.25]),
+                       "specularColor": np.array([0.4, 0.4, 0.35]), "shininess": 24.0},
+             textures={"normalMap": textures["normalMap"],
+                       "normalizeCube": textures["normalizeCube"]})
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A benchmark row's scene: how to set up the context, draw one frame, and the mesh
+    for each tessellation level."""
+
+    name: str
+    set_up: Callable
+    draw: Callable
+    mesh: Callable[[int], sp.Mesh]
+    levels: tuple[int, ...]
+
+
+def _sphere(rings: int) -> sp.Mesh:
+    return uv_sphere(1.0, rings, 2 * rings)
+
+
+def _wall(cells: int) -> sp.Mesh:
+    return wall(1.0, cells)
+
+
+def scenes() -> list[Scene]:
+    """The rows, the lecture's programs first."""
+    P = sp.programs
+    both = ("decalMap", "environmentMap")
+    sphere = dict(set_up=set_up_camera, mesh=_sphere, levels=SPHERE_RINGS)
+    return [
+        Scene("reflection, R per fragment", draw=_environment_draw(
+            P.reflection_program(per_fragment=True), {"reflectivity": 0.6}, both), **sphere),
+        Scene("reflection, R per vertex", draw=_environment_draw(
+            P.reflection_program(), {"reflectivity": 0.6}, both), **sphere),
+        Scene("refraction (Cg refract)", draw=_environment_draw(
+            P.refraction_program("cg"), {"etaRatio": 1.0 / 1.5, "transmittance": 0.9}, both),
+            **sphere),
+        Scene("dispersion, per fragment", draw=_environment_draw(
+            P.dispersion_program(per_fragment=True),
+            {"etaRatio": np.array([1 / 1.45, 1 / 1.5, 1 / 1.55]), "fresnelBias": 0.05,
+             "fresnelScale": 0.95, "fresnelPower": 3.0}, ("environmentMap",)), **sphere),
+        Scene("bump, normalization cube map", set_up=set_up_camera, draw=_bump_draw,
+              mesh=_wall, levels=WALL_CELLS),
+        Scene("lit, untextured", set_up=set_up_scene, draw=frame, mesh=_sphere,
+              levels=SPHERE_RINGS),
+    ]
+
+
+def time_frames(ctx, scene_draw: Callable, mesh: sp.Mesh, repeat: int) -> list[float]:
+    """Seconds per frame of ``repeat`` frames after 2 warm-up frames, each up to finish()."""
     for _ in range(2):                                   # compile / warm caches
-        frame(ctx, mesh)
-    totals, stages = [], {name: [] for name in STAGES}
+        scene_draw(ctx, mesh)
+    ctx.finish()
+    totals = []
     for _ in range(repeat):
         start = time.perf_counter()
-        frame(ctx, mesh)
+        scene_draw(ctx, mesh)
+        ctx.finish()
         totals.append(time.perf_counter() - start)
+    return totals
+
+
+def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict:
+    """Median ms per frame and per stage of ``scene`` (default: the lit sphere), the peak
+    traced MiB of one frame, the covered pixels and the image (for the comparison)."""
+    set_up, draw = (scene.set_up, scene.draw) if scene else (set_up_scene, frame)
+    ctx = sp.Context(*size)
+    set_up(ctx)
+    stages = {name: [] for name in STAGES}
+
+    def timed(ctx, mesh) -> None:
+        draw(ctx, mesh)
         for name in STAGES:
             stages[name].append(ctx.stage_seconds[name])
+    totals = time_frames(ctx, timed, mesh, repeat)
     tracemalloc.start()
-    frame(ctx, mesh)
+    draw(ctx, mesh)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    result = {name: 1e3 * statistics.median(values) for name, values in stages.items()}
+    result = {name: 1e3 * statistics.median(values[2:]) for name, values in stages.items()}
     result["total"] = 1e3 * statistics.median(totals)
     result["peak_mib"] = peak / 2**20
+    result["covered"] = int(np.count_nonzero(ctx.read_depth() < 1.0))
+    result["image"] = ctx.read_pixels()
     return result
 
 
-def time_llvmpipe(size, mesh, repeat: int) -> float | None:
-    """Median ms per frame drawn by llvmpipe, or None where there is no GL."""
+def time_llvmpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict | None:
+    """Median ms per frame drawn by llvmpipe and its image, or None where there is no GL."""
+    set_up, draw = (scene.set_up, scene.draw) if scene else (set_up_scene, frame)
     try:
         from softpipe.gl import GLContext
         ctx = GLContext(*size)
     except Exception:                                   # no moderngl or no EGL here
         return None
-    set_up_scene(ctx)
-    for _ in range(2):
-        frame(ctx, mesh)
-    ctx.finish()
-    totals = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        frame(ctx, mesh)
-        ctx.finish()
-        totals.append(time.perf_counter() - start)
+    set_up(ctx)
+    totals = time_frames(ctx, draw, mesh, repeat)
+    image = ctx.read_pixels()
     ctx.release()
-    return 1e3 * statistics.median(totals)
+    return {"total": 1e3 * statistics.median(totals), "image": image}
 
 
 FIRST_FRAME_SCRIPT = """
-import time
+import sys, time
 start = time.perf_counter()
-import trimesh
 import softpipe as sp
-from softpipe.bench import frame, set_up_scene
+from softpipe.demo import DEMOS, Frame
 imported = time.perf_counter()
-ctx = sp.Context(512, 512)
-set_up_scene(ctx)
-frame(ctx, trimesh.creation.icosphere(subdivisions=3))
+entry = DEMOS[sys.argv[1]]
+ctx = sp.Context(*entry.size)
+entry.draw(ctx, Frame())
+ctx.read_pixels()
 print(imported - start, time.perf_counter() - start)
 """
 
 
-def first_frames() -> dict[str, tuple[float, float, float]]:
-    """(process wall time, of which imports, first frame since the script started),
-    in a fresh process with an empty compile cache and then with the same cache warm."""
-    results = {}
+def first_frames(names) -> dict[str, dict[str, tuple[float, float, float]]]:
+    """Per demo: (process wall time, of which imports, first frame since the script
+    started) in a fresh process, first with an empty compile cache (the demos run in
+    order share it, so a later demo finds what an earlier one compiled) and then with
+    the same cache warm."""
+    results: dict[str, dict] = {name: {} for name in names}
     with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, SOFTPIPE_CACHE_DIR=cache, NUMBA_CACHE_DIR=cache)
+        env = dict(os.environ, SOFTPIPE_CACHE_DIR=cache)
+        env.pop("NUMBA_CACHE_DIR", None)
         for label in ("empty cache", "warm cache"):
-            start = time.perf_counter()
-            out = subprocess.run([sys.executable, "-c", FIRST_FRAME_SCRIPT], env=env,
-                                 check=True, capture_output=True, text=True).stdout
-            wall = time.perf_counter() - start
-            imported, first = (float(v) for v in out.split())
-            results[label] = (wall, imported, first)
+            for name in names:
+                start = time.perf_counter()
+                out = subprocess.run([sys.executable, "-c", FIRST_FRAME_SCRIPT, name],
+                                     env=env, check=True, capture_output=True,
+                                     text=True).stdout
+                wall = time.perf_counter() - start
+                imported, first = (float(v) for v in out.split())
+                results[name][label] = (wall, imported, first)
     return results
 
 
@@ -162,49 +275,66 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m softpipe.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=10, help="timed frames per row (>= 3)")
-    parser.add_argument("--quick", action="store_true", help="skip the 300k-triangle rows")
+    parser.add_argument("--quick", action="store_true",
+                        help="only the 1k and 20k-triangle rows, and no first-frame runs")
+    parser.add_argument("--threads", type=int, choices=(1, 2),
+                        help="threads for softpipe (Numba) and llvmpipe (LP_NUM_THREADS); "
+                             "default: Numba's and llvmpipe's own (the CPU count)")
     args = parser.parse_args(argv)
     if args.repeat < 3:
         parser.error("--repeat: at least 3 frames")
     import numba
+    if args.threads:
+        if args.threads > numba.config.NUMBA_NUM_THREADS:
+            parser.error(f"--threads: this machine runs at most "
+                         f"{numba.config.NUMBA_NUM_THREADS}")
+        numba.set_num_threads(args.threads)
+        os.environ["LP_NUM_THREADS"] = str(args.threads)     # read when GL starts
     print(f"softpipe {sp.__version__}, numba {numba.__version__} with "
           f"{numba.get_num_threads()} threads, {os.cpu_count()} CPUs, "
           f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}, LP_NUM_THREADS="
           f"{os.environ.get('LP_NUM_THREADS', 'default (CPU count)')}; median of "
           f"{args.repeat} frames after 2 warm-up frames\n")
-    header = ("| size | triangles | vertex | clip | setup | raster | softpipe ms | "
-              "llvmpipe ms | softpipe / llvmpipe | peak MiB |")
-    print(header)
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    subdivisions = SUBDIVISIONS[:-1] if args.quick else SUBDIVISIONS
-    for size in SIZES:
-        for level in subdivisions:
-            sphere = trimesh.creation.icosphere(subdivisions=level)
-            mesh = sp.as_mesh(sphere)
-            ours = time_softpipe(size, mesh, args.repeat)
-            theirs = time_llvmpipe(size, mesh, args.repeat)
-            ratio = f"{ours['total'] / theirs:.2f}" if theirs else "no GL"
-            gl_ms = f"{theirs:.2f}" if theirs else "-"
-            print(f"| {size[0]}x{size[1]} | {len(sphere.faces):,} | "
-                  + " | ".join(f"{ours[name]:.2f}" for name in STAGES)
-                  + f" | {ours['total']:.2f} | {gl_ms} | {ratio} | {ours['peak_mib']:.1f} |",
-                  flush=True)
+    print("| scene | size | triangles | vertex | clip | setup | raster | softpipe ms | "
+          "llvmpipe ms | softpipe / llvmpipe | raster ns / pixel | peak MiB | agree |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for scene in scenes():
+        levels = scene.levels[:2] if args.quick else scene.levels
+        for size in SIZES:
+            for level in levels:
+                mesh = scene.mesh(level)
+                ours = time_softpipe(size, mesh, args.repeat, scene)
+                theirs = time_llvmpipe(size, mesh, args.repeat, scene)
+                if theirs:
+                    ratio = f"{ours['total'] / theirs['total']:.2f}"
+                    gl_ms = f"{theirs['total']:.2f}"
+                    close = np.abs(ours["image"].astype(int) - theirs["image"]).max(axis=-1) <= 2
+                    agree = f"{100 * close.mean():.2f} %"
+                else:
+                    ratio, gl_ms, agree = "no GL", "-", "-"
+                per_pixel = 1e6 * ours["raster"] / max(ours["covered"], 1)
+                print(f"| {scene.name} | {size[0]}x{size[1]} | {len(mesh.triangles):,} | "
+                      + " | ".join(f"{ours[name]:.2f}" for name in STAGES)
+                      + f" | {ours['total']:.2f} | {gl_ms} | {ratio} | {per_pixel:.0f} | "
+                      f"{ours['peak_mib']:.1f} | {agree} |", flush=True)
     print("\nPixel history (docs/teaching.md): the 640x480 mirror replay (set-up, four "
           "draws), ms:\n")
     traced = time_tracing(args.repeat)
     print("| traced pixels | " + " | ".join(str(c) if c else "none" for c in traced) + " |")
     print("|---|" + "---:|" * len(traced))
     print("| ms per frame | " + " | ".join(f"{ms:.2f}" for ms in traced.values()) + " |")
-    import importlib.util
-    scipy = importlib.util.find_spec("scipy") is not None
-    print("\nFirst frame of a fresh process (512x512, 1,280 triangles), seconds; SciPy is "
-          + ("installed, and trimesh imports it (about 0.4 s more)" if scipy else
-             "not installed (trimesh imports it when it is: about 0.4 s more)") + ":\n")
-    print("| compile cache | process wall time | imports (numba, trimesh, softpipe) | "
-          "script start to first frame |")
-    print("|---|---:|---:|---:|")
-    for label, (wall, imported, first) in first_frames().items():
-        print(f"| {label} | {wall:.2f} | {imported:.2f} | {first:.2f} |")
+    if args.quick:
+        return 0
+    from softpipe.demo import DEMOS
+    print("\nFirst frame of each demo in a fresh process (python -c, the demo at its own "
+          "size), seconds:\n")
+    print("| demo | empty cache: wall | empty cache: script start to first frame | "
+          "warm cache: wall | warm: imports | warm: script start to first frame |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for name, times in first_frames(list(DEMOS)).items():
+        cold, warm = times["empty cache"], times["warm cache"]
+        print(f"| {name} | {cold[0]:.2f} | {cold[2]:.2f} | {warm[0]:.2f} | {warm[1]:.2f} | "
+              f"{warm[2]:.2f} |", flush=True)
     return 0
 
 

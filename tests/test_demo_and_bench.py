@@ -11,6 +11,7 @@ import trimesh
 import softpipe as sp
 from softpipe import bench, demo
 from softpipe.teaching.buffer_images import STENCIL_PALETTE
+from tests.conftest import require_gl
 
 
 def test_demo_lit_writes_the_image_it_prints(tmp_path, capsys):
@@ -108,6 +109,40 @@ def test_place_scales_centres_and_stands_a_model_on_a_plane():
     np.testing.assert_allclose(turned.positions[:, 0], mesh.positions[:, 2], atol=1e-12)
 
 
+def test_place_is_made_once_per_model_and_placement():
+    """--frames asks for the same placement every frame: the same mesh comes back; another
+    placement or another model is placed anew."""
+    box = trimesh.creation.box((2.0, 4.0, 1.0))
+    first = demo.place(box, 1.6, bottom=0.05)
+    assert demo.place(box, 1.6, bottom=0.05) is first
+    assert demo.place(box, 1.2) is not first
+    other = trimesh.creation.box((1.0, 1.0, 1.0))
+    assert np.ptp(demo.place(other, 1.6, bottom=0.05).positions[:, 0]) == pytest.approx(1.6)
+    assert demo.place(box, 1.6, bottom=0.05) is not first          # memo of the latest only
+
+
+@sp.fragment_program()
+def announced_red():
+    """A program no other test draws, so its loop is built in the test's own cache."""
+    return (1.0, 0.0, 0.0, 1.0)
+
+
+def clip_only(attributes, uniforms):
+    return sp.VertexOutput(attributes["position"] @ uniforms["modelViewProj"].T, {})
+
+
+@pytest.mark.slow
+def test_a_cold_loop_says_that_it_compiles(tmp_path, monkeypatch, caplog):
+    monkeypatch.setenv("SOFTPIPE_CACHE_DIR", str(tmp_path))
+    ctx = sp.Context(16, 16)
+    with caplog.at_level("INFO", logger="softpipe"):
+        ctx.draw(sp.Mesh([[-1, -1, 0], [1, -1, 0], [0, 1, 0]], [[0, 1, 2]]),
+                 sp.Program(clip_only, announced_red))
+    assert ctx.read_pixels()[8, 8, 0] == 255
+    assert any("compiling the fragment loop of" in record.getMessage()
+               for record in caplog.records)
+
+
 def test_a_demo_is_registered_by_one_function_and_names_are_checked():
     @demo.demo("clear_only", "a cleared frame, for this test")
     def clear_only(ctx, frame):
@@ -124,11 +159,27 @@ def test_a_demo_is_registered_by_one_function_and_names_are_checked():
 def test_bench_measures_softpipe_and_llvmpipe_on_a_small_scene():
     mesh = sp.as_mesh(trimesh.creation.icosphere(subdivisions=1))
     ours = bench.time_softpipe((64, 48), mesh, repeat=3)
-    assert set(ours) == {*bench.STAGES, "total", "peak_mib"}
-    assert all(np.isfinite(value) and value >= 0 for value in ours.values())
+    assert set(ours) == {*bench.STAGES, "total", "peak_mib", "covered", "image"}
+    assert all(np.isfinite(ours[name]) and ours[name] >= 0
+               for name in (*bench.STAGES, "total", "peak_mib"))
     assert ours["total"] >= max(ours[name] for name in bench.STAGES)
+    assert 0 < ours["covered"] < 64 * 48
     theirs = bench.time_llvmpipe((64, 48), mesh, repeat=3)
-    assert theirs is None or theirs > 0
+    assert theirs is None or theirs["total"] > 0
+
+
+@pytest.mark.slow
+def test_every_bench_scene_draws_what_its_glsl_twin_draws():
+    """The rows compare like with like: each scene's smallest mesh at 64x48 on softpipe
+    and on llvmpipe gives the same picture (within 2/255 on 99 % of the pixels)."""
+    require_gl()
+    for scene in bench.scenes():
+        mesh = scene.mesh(scene.levels[0])
+        ours = bench.time_softpipe((64, 48), mesh, 3, scene)
+        theirs = bench.time_llvmpipe((64, 48), mesh, 3, scene)
+        assert ours["covered"] > 500, scene.name
+        close = np.abs(ours["image"].astype(int) - theirs["image"]).max(axis=-1) <= 2
+        assert close.mean() >= 0.99, (scene.name, close.mean())
 
 
 def test_bench_times_the_mirror_replay_with_each_count_of_traced_pixels():
