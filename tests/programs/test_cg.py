@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
 from softpipe import cg
 
@@ -136,3 +137,23 @@ def test_per_vertex_runs_the_same_code_as_a_fragment_would():
     for k in range(20):
         assert np.array_equal(t[k], cg.refract(tuple(i[k]), tuple(n[k]), 0.7))
         assert np.array_equal(r[k], cg.reflect(tuple(i[k]), tuple(n[k])))
+
+
+@njit
+def flipped(v):
+    return (-v[0], -v[1], -v[2])
+
+
+def test_per_vertex_takes_every_lecture_formula_and_any_other_function():
+    """The lecture's functions run through their cached kernels, a user's function
+    through the generic loop; both give what one call per row gives."""
+    rng = np.random.default_rng(5)
+    i = np.array([unit(v) for v in rng.normal(size=(8, 3))])
+    n = np.array([unit(v) for v in rng.normal(size=(8, 3))])
+    for function, args in ((cg.normalize, (i * 3.0,)), (cg.refract_slide, (i, n, 0.8)),
+                           (cg.refract_small_angle, (i, n, 0.5)), (flipped, (i,))):
+        rows = cg.per_vertex(function, *args)
+        for k in range(8):
+            row_args = [tuple(a[k]) for a in args if isinstance(a, np.ndarray)]
+            expected = function(*row_args, *[a for a in args if not isinstance(a, np.ndarray)])
+            assert np.array_equal(rows[k], expected), function
