@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 from pathlib import Path
 
 _PACKAGE = Path(__file__).parent
@@ -89,11 +90,18 @@ def stale_entries() -> list[Path]:
     numba_root = cache_dir() / "numba"
     stale = [folder for folder in sorted(numba_root.glob("*"))
              if folder.is_dir() and folder.name != SOURCES_HASH]
-    compiled = {path.name.split(".rasterize-")[0]
-                for path in keyed_dir().rglob("*.rasterize-*.nbi")}
+    compiled = compiled_loops()
     stale += [loop for loop in sorted(cache_dir().glob("softpipe_loop_*.py"))
               if loop.stem not in compiled]
     return stale
+
+
+def compiled_loops() -> set[str]:
+    """The module names of the generated loops whose machine code is cached under
+    :func:`keyed_dir` (Numba's index file of a loop's ``rasterize`` is named
+    ``<module>.rasterize-<line>.py<version>.nbi``)."""
+    return {path.name.split(".rasterize-")[0]
+            for path in keyed_dir().rglob("*.rasterize-*.nbi")}
 
 
 def cache_info() -> dict[str, object]:
@@ -109,8 +117,6 @@ def clear_cache(stale_only: bool = False) -> int:
     """Delete the whole cache folder (or, with ``stale_only``, :func:`stale_entries`);
     returns the bytes freed. Safe while no softpipe process is drawing: anything deleted
     is compiled again when next needed."""
-    import shutil
-
     root = cache_dir()
     if not root.is_dir():
         return 0

@@ -51,7 +51,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numba import njit
 
-from ..compile_cache import SOURCES_HASH, cache_dir, keyed_dir
+from ..compile_cache import SOURCES_HASH, cache_dir, compiled_loops
 from ..programs.program import FragmentProgram
 from ..state import FragmentOps
 from .framebuffer import Framebuffer
@@ -457,7 +457,7 @@ def _build(program: FragmentProgram, features: LoopFeatures, trace: bool):
         temporary = path.with_suffix(f".{os.getpid()}.tmp")
         temporary.write_text(source)
         os.replace(temporary, path)
-    if not any(keyed_dir().rglob(f"{name}.rasterize-*.nbi")):
+    if name not in compiled_loops():
         _LOG.info("softpipe: compiling the fragment loop of %s (its first use with these "
                   "tests enabled; typically 5-30 s, once: later runs load it from %s)",
                   program.name, folder)
