@@ -86,25 +86,21 @@ def _textures() -> dict:
             "normalizeCube": normalization_cube_map(32)}
 
 
-def _environment_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...]):
+def _textured_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...]):
+    """A frame that clears and draws the mesh with ``program``, ``uniforms`` and the
+    textures of :func:`_textures` called ``names``."""
     def draw(ctx, mesh) -> None:
         textures = _textures()
         ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
-        ctx.draw(mesh, program, uniforms={"modelToWorld": np.eye(4), "eyePositionW": EYE,
-                                          **uniforms},
+        ctx.draw(mesh, program, uniforms=uniforms,
                  textures={name: textures[name] for name in names})
     return draw
 
 
-def _bump_draw(ctx, mesh) -> None:
-    textures = _textures()
-    ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
-    ctx.draw(mesh, sp.programs.bump_program("cube", specular=True),
-             uniforms={"lightPosition": np.array([0.6, 0.5, 0.8]), "eyePosition": EYE,
-                       "ambient": 0.1, "diffuseColor": np.array([0.75, 0.35, 0.25]),
-                       "specularColor": np.array([0.4, 0.4, 0.35]), "shininess": 24.0},
-             textures={"normalMap": textures["normalMap"],
-                       "normalizeCube": textures["normalizeCube"]})
+def _environment_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...]):
+    """A chapter 7 program's frame: the sphere at the origin seen from :data:`EYE`."""
+    return _textured_draw(program, {"modelToWorld": np.eye(4), "eyePositionW": EYE,
+                                    **uniforms}, names)
 
 
 @dataclass(frozen=True)
@@ -144,8 +140,12 @@ def scenes() -> list[Scene]:
             P.dispersion_program(per_fragment=True),
             {"etaRatio": np.array([1 / 1.45, 1 / 1.5, 1 / 1.55]), "fresnelBias": 0.05,
              "fresnelScale": 0.95, "fresnelPower": 3.0}, ("environmentMap",)), **sphere),
-        Scene("bump, normalization cube map", set_up=set_up_camera, draw=_bump_draw,
-              mesh=_wall, levels=WALL_CELLS),
+        Scene("bump, normalization cube map", set_up=set_up_camera, draw=_textured_draw(
+            P.bump_program("cube", specular=True),
+            {"lightPosition": np.array([0.6, 0.5, 0.8]), "eyePosition": EYE, "ambient": 0.1,
+             "diffuseColor": np.array([0.75, 0.35, 0.25]),
+             "specularColor": np.array([0.4, 0.4, 0.35]), "shininess": 24.0},
+            ("normalMap", "normalizeCube")), mesh=_wall, levels=WALL_CELLS),
         Scene("lit, untextured", set_up=set_up_scene, draw=frame, mesh=_sphere,
               levels=SPHERE_RINGS),
     ]
