@@ -127,6 +127,7 @@ from numba import njit, prange
 
 from softpipe.pipeline.fragment_ops import blend, compare, stencil_apply, to_unorm8
 from softpipe.pipeline.raster import span
+from softpipe.textures.borrowed import borrowed_sampler
 {program_import}
 {features}
 STEP = {step}
@@ -416,7 +417,7 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
               "trace_after": fill(TRACE_AFTER, shade=_literal(shade)).format(**_TRACE_FIELD),
               "shade": shade + TRACE_PROGRAM.format(**_TRACE_FIELD)} if trace else {
               "trace_before": "", "trace_after": "", "shade": shade}
-    code = {"unpack_textures": "\n".join(f"texture_{i} = textures[{i}]"
+    code = {"unpack_textures": "\n".join(f"texture_{i} = borrowed_sampler(textures[{i}])"
                                          for i in range(len(program.textures))),
             "hoist": "\n".join(hoist), **traced}
     source = fill(LOOP_TEMPLATE, **{name: _literal(piece) for name, piece in code.items()})

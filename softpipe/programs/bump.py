@@ -47,13 +47,13 @@ def expand(c):
     return ((c[0] - 0.5) * 2.0, (c[1] - 0.5) * 2.0, (c[2] - 0.5) * 2.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def map_normal(normal_map, uv, uv_dx, uv_dy):
     """normal = expand(tex2D(normalMap, uv)), filtered with uv's derivatives."""
     return expand(texture_2d(normal_map, uv[0], uv[1], uv_dx[0], uv_dx[1], uv_dy[0], uv_dy[1]))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def cube_normalized(normalize_cube, v):
     """expand(texCUBE(normalizeCube, v)): v normalized to within a texel's angle."""
     return expand(texture_cube(normalize_cube, v[0], v[1], v[2]))

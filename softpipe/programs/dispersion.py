@@ -42,7 +42,7 @@ from .world_space import world_vertices
 FRESNEL = ("empirical", "clamped", "exact")
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def dispersed_color(environment, r, t_red, t_green, t_blue, reflection_factor):
     """C7E6f's body: lerp(refracted (one lookup per channel), reflected, factor)."""
     reflected = texture_cube(environment, r[0], r[1], r[2])

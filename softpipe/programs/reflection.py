@@ -43,7 +43,7 @@ from .world_space import world_vertices
 ENVIRONMENTS = ("cube", "latlong", "spheremap")
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def decal_lerp(decal_map, uv, uv_dx, uv_dy, other, amount):
     """lerp(tex2D(decalMap, uv), other, amount): the decal with its own filters."""
     decal = texture_2d(decal_map, uv[0], uv[1], uv_dx[0], uv_dx[1], uv_dy[0], uv_dy[1])

@@ -33,7 +33,7 @@ def latlong_coords(rx, ry, rz):
     return u, rho / math.pi
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline='always', error_model="numpy")
 def texture_latlong(sampler, rx, ry, rz):
     """The lat-long map's colour along r: level 0 at :func:`latlong_coords` with the
     magnification filter (lambda 0).

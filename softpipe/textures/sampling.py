@@ -39,14 +39,18 @@ no bounds checks):
   [MIN_LOD, MAX_LOD] = [-1000, 1000];
 - every index is finally clamped into its level, whatever the arithmetic did.
 
-The path from a level choice to the texel reads is inlined into its caller
-(``inline='always'``): each call that passes the sampler's arrays on would otherwise
-count references on them per fragment, which both threads contend for. Measured on a
-512x512 bilinear decal: 60 -> 45 ms on 1 thread, 36 -> 24 ms on 2, for about 2 s more
-of first compile. Every function here is compiled with ``error_model="numpy"``: no path
-can raise (none needs to), and a raise path keeps Numba from pruning that reference
-counting. ``texture_2d`` computes lambda only when the minification and magnification
-filters differ: with one filter for both, lambda cannot change the result.
+The public lookups (``texture_2d``, ``texture_cube``, their ``_lod`` forms) and the path
+from a level choice to one level's texel reads are inlined into their caller
+(``inline='always'``): a call that passes a sampler on costs per fragment the passing
+of its three arrays and their reference counts. A blend of two mip levels and seamless
+cube filtering stay one call (:func:`blend_levels`), so each lookup inlines one level's
+filter. Measured on one thread, 490k coherent bilinear lookups, together with the loop's
+borrowed samplers (:mod:`~softpipe.textures.borrowed`): ``texture_2d`` 55 -> 21 ns,
+``texture_cube`` 87 -> 24 ns. Every function here is compiled with
+``error_model="numpy"``: no path can raise (none needs to), and a raise path keeps Numba
+from pruning reference counting. ``texture_2d`` computes lambda only when the
+minification and magnification filters differ: with one filter for both, lambda cannot
+change the result.
 """
 
 from __future__ import annotations
@@ -200,8 +204,19 @@ def level_choice(params, n_levels, lod):
 
 @njit(cache=True, inline='always', error_model="numpy")
 def sample_face(sampler, face, s, t, lod):
-    """Filter one face of a sampler at lambda ``lod`` (GL 4.6 8.14-8.15)."""
+    """Filter one face of a sampler at lambda ``lod`` (GL 4.6 8.14-8.15). The common case,
+    one level filtered without crossing faces, is inlined into the caller; a blend of two
+    levels and seamless cube filtering are a call to :func:`blend_levels`."""
     level0, level1, fraction, linear = level_choice(sampler[2], sampler[1].shape[0], lod)
+    if fraction == 0.0 and not (linear and sampler[2][SEAMLESS]):
+        return sample_level(sampler, face, level0, s, t, linear)
+    return blend_levels(sampler, face, level0, level1, fraction, s, t, linear)
+
+
+@njit(cache=True, error_model="numpy")
+def blend_levels(sampler, face, level0, level1, fraction, s, t, linear):
+    """``(1 - fraction) tau(level0) + fraction tau(level1)`` (eq. 8.23; level0 alone for
+    ``fraction = 0``), each level by :func:`filter_level`."""
     c0 = filter_level(sampler, face, level0, s, t, linear)
     if fraction == 0.0:
         return c0
@@ -229,7 +244,7 @@ def scale_factor(s_dx, t_dx, s_dy, t_dy, width, height):
     return math.log2(rho)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline='always', error_model="numpy")
 def texture_2d(sampler, s, t, s_dx, t_dx, s_dy, t_dy):
     """GLSL ``texture(sampler2D, vec2(s, t))`` given the coordinates' screen-space
     derivatives (a fragment program's ``uv_dx``, ``uv_dy``): lambda from them at level 0,
@@ -255,7 +270,7 @@ def texture_2d(sampler, s, t, s_dx, t_dx, s_dy, t_dy):
     return sample_face(sampler, 0, s, t, lod)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline='always', error_model="numpy")
 def texture_2d_lod(sampler, s, t, lod):
     """GLSL ``textureLod(sampler2D, vec2(s, t), lod)``: lambda given.
 
@@ -390,7 +405,7 @@ def seamless_linear(sampler, face, level, s, t):
     return bilinear(c00, c10, c01, c11, alpha, beta)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline='always', error_model="numpy")
 def texture_cube_lod(sampler, rx, ry, rz, lod):
     """GLSL ``textureLod(samplerCube, r, lod)``: the face and (s, t) by
     :func:`cube_face`, then that face filtered at lambda ``lod``.
@@ -412,7 +427,7 @@ def texture_cube_lod(sampler, rx, ry, rz, lod):
     return sample_face(sampler, face, s, t, lod)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline='always', error_model="numpy")
 def texture_cube(sampler, rx, ry, rz):
     """GLSL ``textureLod(samplerCube, r, 0.0)``: level 0 with the magnification filter
     (lambda = 0), the lookup of the lecture's texCUBE.

@@ -46,7 +46,7 @@ def sphere_map_coords(rx, ry, rz):
     return x / m + 0.5, y / m + 0.5
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline='always', error_model="numpy")
 def texture_sphere_map(sampler, rx, ry, rz):
     """The sphere map's colour along r: level 0 at :func:`sphere_map_coords` with the
     magnification filter (lambda 0).
