@@ -1,18 +1,19 @@
 """``python -m softpipe.bench``: frame times per stage, against llvmpipe in the same run.
 
-The headline rows are the lecture's programs, each drawn by softpipe and by its GLSL twin
-on Mesa llvmpipe (:mod:`softpipe.gl`, vertex buffers resident as a GL program keeps them,
-timed up to glFinish): reflection (C7E1v/C7E2f, 256x256 decal and 256x256 cube map, LINEAR,
-R per fragment and per vertex), refraction (C7E3v/C7E4f), dispersion (C7E5v/C7E6f per
-fragment) on a textured sphere, and bump mapping (C8E1v/C8E2f with the normalization cube
-map, specular) on a tessellated wall, at 512x512 and 1024x768 with about 1k, 20k, 300k and
-1.3M triangles; then the lit, untextured sphere of GL 1.x lighting. For each row: the
-median ms per frame (clear + draw) split by stage, llvmpipe's, the ratio, the raster
-stage's ns per covered pixel, the peak traced memory of a frame and the share of pixels
-on which the two images agree within 2/255. It also measures a fresh process's first
-frame with an empty and with a warm compile cache, and what the pixel history costs.
-Timings vary by up to ~1.6x between runs on a shared 2-core machine; ratios within one
-run are steadier. Nothing here is a test.
+The headline rows are the lecture's programs, each drawn by softpipe and by its GLSL
+twin on Mesa llvmpipe (:mod:`softpipe.gl`, vertex buffers resident as a GL program keeps
+them, timed up to glFinish): reflection (C7E1v/C7E2f, 256x256 decal and 256x256 cube
+map, LINEAR, R per fragment and per vertex), refraction (C7E3v/C7E4f), dispersion
+(C7E5v/C7E6f per fragment) on a textured sphere, bump mapping (C8E1v/C8E2f with the
+normalization cube map, specular) on a tessellated wall, and the stencil mirror and
+projected shadow listings with a C7E2f sphere in the figure's place, at 512x512 and
+1024x768 with about 1k, 20k, 300k and 1.3M triangles; then the lit, untextured sphere of
+GL 1.x lighting. For each row: the median ms per frame (clear + draw) split by stage,
+llvmpipe's, the ratio, the raster stage's ns per covered pixel, the peak traced memory
+of a frame and the share of pixels on which the two images agree within 2/255. It also
+measures a fresh process's first frame with an empty and with a warm compile cache, and
+what the pixel history costs. Timings vary by up to ~1.6x between runs on a shared
+2-core machine; ratios within one run are steadier. Nothing here is a test.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from functools import lru_cache
 import numpy as np
 
 import softpipe as sp
-from softpipe.lecture import mirror
+from softpipe.lecture import mirror, shadow
 from softpipe.lecture.environment import procedural_environment
 from softpipe.lecture.envmaps import render_cube_map
 from softpipe.shapes import uv_sphere, wall
@@ -86,14 +87,23 @@ def _textures() -> dict:
             "normalizeCube": normalization_cube_map(32)}
 
 
-def _textured_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...]):
-    """A frame that clears and draws the mesh with ``program``, ``uniforms`` and the
+def _program_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...]):
+    """``draw(ctx, mesh)``: the mesh drawn with ``program``, ``uniforms`` and the
     textures of :func:`_textures` called ``names``."""
     def draw(ctx, mesh) -> None:
         textures = _textures()
-        ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
         ctx.draw(mesh, program, uniforms=uniforms,
                  textures={name: textures[name] for name in names})
+    return draw
+
+
+def _textured_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...]):
+    """A frame that clears and draws the mesh with the program (:func:`_program_draw`)."""
+    draw_object = _program_draw(program, uniforms, names)
+
+    def draw(ctx, mesh) -> None:
+        ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
+        draw_object(ctx, mesh)
     return draw
 
 
@@ -101,6 +111,31 @@ def _environment_draw(program: sp.Program, uniforms: dict, names: tuple[str, ...
     """A chapter 7 program's frame: the sphere at the origin seen from :data:`EYE`."""
     return _textured_draw(program, {"modelToWorld": np.eye(4), "eyePositionW": EYE,
                                     **uniforms}, names)
+
+
+def _reflecting_object(eye) -> Callable:
+    """C7E2f (R per fragment, the decal and the courtyard) on a mesh given in world
+    space, seen from ``eye``: the textured object of the listings' rows."""
+    return _program_draw(sp.programs.reflection_program(per_fragment=True),
+                         {"modelToWorld": np.eye(4), "eyePositionW": np.asarray(eye, float),
+                          "reflectivity": 0.6}, ("decalMap", "environmentMap"))
+
+
+def _mirror_listing(draw_object: Callable) -> Callable:
+    """A frame of the stencil mirror listing (:mod:`softpipe.lecture.mirror`), its figure
+    drawn by ``draw_object(ctx, mesh)``."""
+    def draw(ctx, mesh) -> None:
+        mirror.set_up_view(ctx)
+        mirror.mirror(ctx, model=mesh, figure=lambda ctx: draw_object(ctx, mesh))
+    return draw
+
+
+def _shadow_listing(draw_object: Callable) -> Callable:
+    """A frame of the projected-shadow listing (:func:`softpipe.lecture.shadow.render_scene`),
+    the lit jet drawn by ``draw_object(ctx, mesh)``, its shadow from the same mesh."""
+    def draw(ctx, mesh) -> None:
+        shadow.render_scene(ctx, model=mesh, figure=lambda ctx: draw_object(ctx, mesh))
+    return draw
 
 
 @dataclass(frozen=True)
@@ -115,12 +150,25 @@ class Scene:
     levels: tuple[int, ...]
 
 
+def _no_set_up(ctx) -> None:
+    """For a frame that sets up all its state itself."""
+
+
 def _sphere(rings: int) -> sp.Mesh:
     return uv_sphere(1.0, rings, 2 * rings)
 
 
 def _wall(cells: int) -> sp.Mesh:
     return wall(1.0, cells)
+
+
+def _placed_sphere(radius: float, centre) -> Callable[[int], sp.Mesh]:
+    """Spheres of ``radius`` around ``centre`` (world space), by rings."""
+    def mesh(rings: int) -> sp.Mesh:
+        unit = uv_sphere(radius, rings, 2 * rings)
+        return sp.Mesh(unit.positions + np.asarray(centre, float), unit.triangles,
+                       normals=unit.normals, texcoords=unit.texcoords)
+    return mesh
 
 
 def scenes() -> list[Scene]:
@@ -146,6 +194,12 @@ def scenes() -> list[Scene]:
              "diffuseColor": np.array([0.75, 0.35, 0.25]),
              "specularColor": np.array([0.4, 0.4, 0.35]), "shininess": 24.0},
             ("normalMap", "normalizeCube")), mesh=_wall, levels=WALL_CELLS),
+        Scene("mirror listing, reflecting sphere", set_up=_no_set_up,
+              draw=_mirror_listing(_reflecting_object(mirror.EYE)),
+              mesh=_placed_sphere(0.6, (0.0, 0.7, 0.0)), levels=SPHERE_RINGS),
+        Scene("shadow listing, reflecting sphere", set_up=shadow.set_up_view,
+              draw=_shadow_listing(_reflecting_object(shadow.EYE)),
+              mesh=_placed_sphere(30.0, (0.0, 45.0, 0.0)), levels=SPHERE_RINGS),
         Scene("lit, untextured", set_up=set_up_scene, draw=frame, mesh=_sphere,
               levels=SPHERE_RINGS),
     ]
@@ -166,17 +220,27 @@ def time_frames(ctx, scene_draw: Callable, mesh: sp.Mesh, repeat: int) -> list[f
 
 
 def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict:
-    """Median ms per frame and per stage of ``scene`` (default: the lit sphere), the peak
-    traced MiB of one frame, the covered pixels and the image (for the comparison)."""
+    """Median ms per frame and per stage (summed over the frame's draws) of ``scene``
+    (default: the lit sphere), the peak traced MiB of one frame, the covered pixels and
+    the image (for the comparison)."""
     set_up, draw = (scene.set_up, scene.draw) if scene else (set_up_scene, frame)
     ctx = sp.Context(*size)
     set_up(ctx)
     stages = {name: [] for name in STAGES}
+    frame_stages = dict.fromkeys(STAGES, 0.0)
+    device_draw = ctx.device.draw
+
+    def draw_and_count(*args, **kwargs) -> None:     # a listing's frame has several draws
+        device_draw(*args, **kwargs)
+        for name in STAGES:
+            frame_stages[name] += ctx.stage_seconds[name]
+    ctx.device.draw = draw_and_count
 
     def timed(ctx, mesh) -> None:
+        frame_stages.update(dict.fromkeys(STAGES, 0.0))
         draw(ctx, mesh)
         for name in STAGES:
-            stages[name].append(ctx.stage_seconds[name])
+            stages[name].append(frame_stages[name])
     totals = time_frames(ctx, timed, mesh, repeat)
     tracemalloc.start()
     draw(ctx, mesh)

@@ -104,3 +104,15 @@ def test_mirror_replay_agrees_with_llvmpipe(culling, plane, gl_twin):
     theirs = replay(gl_twin, culling=culling, plane=plane).read_pixels()
     ours = replay(culling=culling, plane=plane).read_pixels()
     assert agreement(ours, theirs) >= 0.995
+
+
+def test_a_figure_callable_draws_in_the_figures_place_mirrored_then_not():
+    """``figure`` replaces drawNinja in both passes: first under S(1, -1, 1) (determinant
+    -1), then under the camera alone, each time inside the stencil state of its pass."""
+    ctx = sp.Context(64, 48)
+    mirror.set_up_view(ctx)
+    seen = []
+    mirror.mirror(ctx, figure=lambda ctx: seen.append(
+        (np.sign(np.linalg.det(ctx.get_matrix(sp.MODELVIEW)[:3, :3])),
+         ctx.is_enabled(sp.STENCIL_TEST))))
+    assert seen == [(-1.0, True), (1.0, False)]

@@ -136,3 +136,20 @@ def test_the_shadow_replays_agree_with_llvmpipe(order, gl_twin):
     theirs = render(shadow.ORDERS[order], context_type=gl_twin).read_pixels()
     ours = render(shadow.ORDERS[order]).read_pixels()
     assert agreement(ours, theirs) >= 0.995
+
+
+def test_a_figure_callable_draws_the_lit_jet_and_the_shadow_still_comes_from_the_model():
+    """``figure`` replaces DrawJet(FALSE) only: drawing the jet through it gives the
+    listing's image exactly, and it is called once, with lighting on."""
+    def render(figure):
+        ctx = sp.Context(96, 64)
+        shadow.set_up_view(ctx)
+        shadow.render_scene(ctx, model=shadow.jet_mesh(), figure=figure)
+        return ctx.read_pixels()
+    calls = []
+
+    def figure(ctx):
+        calls.append(ctx.is_enabled(sp.LIGHTING))
+        ctx.draw(shadow.jet_mesh())
+    assert np.array_equal(render(figure), render(None))
+    assert calls == [True]

@@ -19,6 +19,7 @@ Householder form (:func:`softpipe.transforms.planar_reflection`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
@@ -30,6 +31,7 @@ from softpipe.transforms import planar_reflection
 
 FLOOR_HALF_SIZE = 1.6
 LIGHT_POSITION = (1.5, 3.0, 2.0, 1.0)
+EYE = (0.0, 2.2, 4.6)
 TILTED_MIRROR = ((1.0, 0.25, 0.7), (-1.4, 1.9, -0.7))
 """(normal, point) of the tilted mirror: to the figure's right (the viewer's left),
 turned toward it and leaning back; the figure stands wholly in front of it (a reflected
@@ -47,7 +49,7 @@ def set_up_view(ctx: sp.Context) -> None:
     ctx.perspective(40.0, ctx.width / ctx.height, 0.1, 30.0)
     ctx.matrix_mode(sp.MODELVIEW)
     ctx.load_identity()
-    ctx.look_at((0.0, 2.2, 4.6), (0.0, 0.3, 0.0), (0.0, 1.0, 0.0))
+    ctx.look_at(EYE, (0.0, 0.3, 0.0), (0.0, 1.0, 0.0))
     ctx.enable(sp.LIGHTING)
     ctx.enable(sp.LIGHT0)
     ctx.enable(sp.COLOR_MATERIAL)        # glColor sets ambient and diffuse, alpha included
@@ -94,9 +96,14 @@ def plane_frame(normal, point) -> np.ndarray:
     return frame
 
 
-def drawNinja(ctx: sp.Context, model: sp.Mesh | None = None) -> None:
-    """The stand-in figure, or ``model`` in its place (``python -m softpipe.demo --mesh``)."""
-    ctx.draw(ninja_mesh() if model is None else model)
+def drawNinja(ctx: sp.Context, model: sp.Mesh | None = None,
+              figure: Callable[[sp.Context], None] | None = None) -> None:
+    """The stand-in figure, or ``model`` in its place (``python -m softpipe.demo --mesh``),
+    or what ``figure(ctx)`` draws (a program's draw: a textured object)."""
+    if figure is not None:
+        figure(ctx)
+    else:
+        ctx.draw(ninja_mesh() if model is None else model)
 
 
 @lru_cache(maxsize=1)
@@ -137,7 +144,7 @@ def ninja_mesh() -> sp.Mesh:
 
 
 def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None,
-           plane=None) -> None:
+           plane=None, figure: Callable[[sp.Context], None] | None = None) -> None:
     """The listing.
 
     Parameters
@@ -151,6 +158,9 @@ def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None,
     plane : ((3,), (3,)) floats, optional
         ``(normal, point)``: the mirror is that plane's square, reflected through
         M = planar_reflection(normal, point) (for example :data:`TILTED_MIRROR`).
+    figure : callable(ctx), optional
+        Draws the figure in drawNinja's place, both times, under the listing's state (for
+        example ``ctx.draw(mesh, program, ...)``: a textured object with its program).
     """
     if culling:
         ctx.enable(sp.CULL_FACE)
@@ -172,7 +182,7 @@ def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None,
     if culling:
         ctx.cull_face(sp.FRONT)                              #   (the culling flip)
     setLightSourcePositions(ctx)                             # setLightSourcePositions();
-    drawNinja(ctx, model)                                    # drawNinja();
+    drawNinja(ctx, model, figure)                            # drawNinja();
     if culling:
         ctx.cull_face(sp.BACK)
     ctx.pop_matrix()                                         # glPopMatrix();
@@ -183,4 +193,4 @@ def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None,
     ctx.color(0.7, 0.0, 0.0, 0.40)                           # glColor4f(0.7, 0.0, 0.0, 0.40);
     drawFloor(ctx, plane)                                    # drawFloor();
     ctx.disable(sp.BLEND)                                    # glDisable(GL_BLEND);
-    drawNinja(ctx, model)                                    # drawNinja();
+    drawNinja(ctx, model, figure)                            # drawNinja();

@@ -20,6 +20,7 @@ writes any of the orders to a PNG.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
@@ -38,9 +39,10 @@ X_ROT, Y_ROT = 20.0, 35.0
 JET_ROTATION = (X_ROT, Y_ROT)
 JET_HEIGHT = 45.0
 SHADOW_RGBA = (0.0, 0.0, 0.0, 0.5)
+EYE = (0.0, 160.0, 260.0)
 
 
-def set_up_view(ctx: sp.Context, eye=(0.0, 160.0, 260.0), aspect: float | None = None) -> None:
+def set_up_view(ctx: sp.Context, eye=EYE, aspect: float | None = None) -> None:
     """The camera and the light's material state the listing assumes; ``aspect`` is the
     viewport's width / height (default: the whole framebuffer's)."""
     ctx.clear_color(0.55, 0.7, 0.9, 1.0)
@@ -84,9 +86,14 @@ def DrawGround(ctx: sp.Context) -> None:
     ctx.draw(_ground())
 
 
-def DrawJet(ctx: sp.Context, shadow: bool, model: sp.Mesh | None = None) -> None:
+def DrawJet(ctx: sp.Context, shadow: bool, model: sp.Mesh | None = None,
+            figure: Callable[[sp.Context], None] | None = None) -> None:
     """The jet (or ``model`` in its place) in its colours, or (shadow=True) without them,
-    in the shadow colour."""
+    in the shadow colour; ``figure(ctx)``, when given, draws the lit jet instead (a
+    program's draw: a textured ``model``)."""
+    if figure is not None and not shadow:
+        figure(ctx)
+        return
     jet = jet_mesh() if model is None else model
     if shadow:
         ctx.color(*SHADOW_RGBA)
@@ -133,7 +140,8 @@ def _sphere(radius: float) -> sp.Mesh:
     return sp.as_mesh(trimesh.creation.uv_sphere(radius, count=(10, 10)))
 
 
-def render_scene(ctx: sp.Context, light=LIGHT_POSITION, model: sp.Mesh | None = None) -> None:
+def render_scene(ctx: sp.Context, light=LIGHT_POSITION, model: sp.Mesh | None = None,
+                 figure: Callable[[sp.Context], None] | None = None) -> None:
     """RenderScene, the listing's order.
 
     Parameters
@@ -144,6 +152,9 @@ def render_scene(ctx: sp.Context, light=LIGHT_POSITION, model: sp.Mesh | None = 
         The light's position, world space (default :data:`LIGHT_POSITION`).
     model : Mesh, optional
         Replaces the jet.
+    figure : callable(ctx), optional
+        Draws the lit jet (DrawJet(FALSE)) in its place, for example ``ctx.draw(model,
+        program, ...)``; the shadow pass draws ``model``'s triangles.
     """
     light = np.asarray(light, dtype=float)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)    # glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -153,7 +164,7 @@ def render_scene(ctx: sp.Context, light=LIGHT_POSITION, model: sp.Mesh | None = 
     ctx.light(sp.LIGHT0, sp.POSITION, light)                 #   glLightfv(GL_LIGHT0, GL_POSITION, lightPos);
     ctx.rotate(X_ROT, 1.0, 0.0, 0.0)                         #   glRotatef(xRot, 1.0f, 0.0f, 0.0f);
     ctx.rotate(Y_ROT, 0.0, 1.0, 0.0)                         #   glRotatef(yRot, 0.0f, 1.0f, 0.0f);
-    DrawJet(ctx, False, model)                               #   DrawJet(FALSE);
+    DrawJet(ctx, False, model, figure)                       #   DrawJet(FALSE);
     ctx.pop_matrix()                                         # glPopMatrix();
     ctx.disable(sp.DEPTH_TEST)                               # glDisable(GL_DEPTH_TEST);
     ctx.disable(sp.LIGHTING)                                 # glDisable(GL_LIGHTING);
