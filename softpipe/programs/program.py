@@ -89,9 +89,7 @@ class FragmentProgram:
         # Not cached on its own: the program is compiled into each generated loop, whose
         # disk cache is keyed on the program's source and softpipe's (Numba's own cache
         # would keep a program compiled against old versions of the samplers it calls).
-        # Inlined into the loop: a call that passes two samplers on (six arrays) measured
-        # 40-60 ns per fragment, about half of the lecture's reflection program.
-        self.kernel = njit(function, inline="always", error_model="numpy")
+        self.kernel = njit(function, error_model="numpy")
         self.varyings = dict(varyings)
         self.uniforms = uniforms
         self.uniform_shapes = shapes

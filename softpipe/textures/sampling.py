@@ -40,17 +40,18 @@ no bounds checks):
 - every index is finally clamped into its level, whatever the arithmetic did.
 
 The public lookups (``texture_2d``, ``texture_cube``, their ``_lod`` forms) and the path
-from a level choice to one level's texel reads are inlined into their caller
-(``inline='always'``): a call that passes a sampler on costs per fragment the passing
-of its three arrays and their reference counts. A blend of two mip levels and seamless
-cube filtering stay one call (:func:`blend_levels`), so each lookup inlines one level's
+from a level choice to one level's filtered colour are inlined into their caller
+(``inline='always'``): a call that passes a sampler on costs per fragment the passing of
+its three arrays and their reference counts. A blend of two mip levels and seamless cube
+filtering stay one call (:func:`blend_levels`), so each lookup inlines one level's
 filter. Measured on one thread, 490k coherent bilinear lookups, together with the loop's
 borrowed samplers (:mod:`~softpipe.textures.borrowed`): ``texture_2d`` 55 -> 21 ns,
-``texture_cube`` 87 -> 24 ns. Every function here is compiled with
-``error_model="numpy"``: no path can raise (none needs to), and a raise path keeps Numba
-from pruning reference counting. ``texture_2d`` computes lambda only when the
-minification and magnification filters differ: with one filter for both, lambda cannot
-change the result.
+``texture_cube`` 87 -> 24 ns. The texel read itself stays a function of its own (LLVM
+inlines it; inlining it in Numba measured no faster and compiled 3 s longer). Every
+function here is compiled with ``error_model="numpy"``: no path can raise (none needs
+to), and a raise path keeps Numba from pruning reference counting. ``texture_2d``
+computes lambda only when the minification and magnification filters differ: with one
+filter for both, lambda cannot change the result.
 """
 
 from __future__ import annotations
@@ -109,7 +110,7 @@ def wrap_index(i, size, mode):
     return min(max(i, 0), size - 1)
 
 
-@njit(cache=True, inline='always', error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def texel(texels, base, width, i, j):
     """The RGBA texel (i, j) of the face image starting at ``texels[base]``; the index
     is kept inside the store, so a 2D sampler given to a cube lookup (faces 1-5) still
