@@ -25,6 +25,7 @@ import numpy as np
 from .. import constants as gl
 
 if TYPE_CHECKING:
+    from ..state import Rasterization
     from .draw import DrawState
 
 SUBPIXEL_BITS = 8
@@ -93,33 +94,13 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
     fx = np.rint(wx * SUBPIXEL).astype(np.int64)
     fy = np.rint(wy * SUBPIXEL).astype(np.int64)
 
-    i0, i1, i2 = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    x0, x1, x2 = fx[i0], fx[i1], fx[i2]
-    y0, y1, y2 = fy[i0], fy[i1], fy[i2]
-    area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
-    front = area > 0 if raster.front_face == gl.CCW else area < 0
-    keep = area != 0
-    if raster.cull_face_enabled:
-        if raster.cull_face in (gl.FRONT, gl.FRONT_AND_BACK):
-            keep &= ~front
-        if raster.cull_face in (gl.BACK, gl.FRONT_AND_BACK):
-            keep &= front
-
-    half = SUBPIXEL // 2
-    bx0, by0, bx1, by1 = state.bounds
-    box_x0 = np.maximum(-((half - np.minimum(np.minimum(x0, x1), x2)) // SUBPIXEL), bx0)
-    box_y0 = np.maximum(-((half - np.minimum(np.minimum(y0, y1), y2)) // SUBPIXEL), by0)
-    box_x1 = np.minimum((np.maximum(np.maximum(x0, x1), x2) - half) // SUBPIXEL, bx1 - 1)
-    box_y1 = np.minimum((np.maximum(np.maximum(y0, y1), y2) - half) // SUBPIXEL, by1 - 1)
-    keep &= (box_x0 <= box_x1) & (box_y0 <= box_y1)   # a pixel centre inside the bounds
-    kept = np.flatnonzero(keep)
-    bbox = np.stack([box_x0[kept], box_y0[kept], box_x1[kept], box_y1[kept]], axis=1)
+    kept, bbox, area = _survivors(fx, fy, triangles, raster, state.bounds)
 
     # Order every kept triangle counter-clockwise: swap corners 1 and 2 of clockwise ones.
     corners = triangles[kept]
-    clockwise = area[kept] < 0
+    clockwise = area < 0
     corners[clockwise, 1], corners[clockwise, 2] = corners[clockwise, 2], corners[clockwise, 1]
-    area = np.abs(area[kept])
+    area = np.abs(area)
     cx, cy = fx[corners], fy[corners]                              # (T, 3) snapped corners
 
     # Edge k runs from corner k+1 to corner k+2, the edge opposite corner k.
@@ -146,6 +127,37 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
         plane=plane, depth_offset=offset, depth=depth, inv_w=inv_w,
         varyings=vertices[:, 4:], primitive=kept,
     )
+
+
+def _survivors(fx: np.ndarray, fy: np.ndarray, triangles: np.ndarray, raster: Rasterization,
+               bounds: tuple[int, int, int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The triangles that survive culling and hold a pixel centre inside ``bounds``:
+    their indices, (K, 4) bounding boxes of pixel centres (x0, y0, x1, y1) and signed
+    snapped areas. Its own function so that its per-triangle temporaries (T of them,
+    before culling) are freed before the kept triangles' arrays are built (at 1.3M
+    triangles about 100 MiB less at the peak)."""
+    i0, i1, i2 = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    x0, x1, x2 = fx[i0], fx[i1], fx[i2]
+    y0, y1, y2 = fy[i0], fy[i1], fy[i2]
+    area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+    front = area > 0 if raster.front_face == gl.CCW else area < 0
+    keep = area != 0
+    if raster.cull_face_enabled:
+        if raster.cull_face in (gl.FRONT, gl.FRONT_AND_BACK):
+            keep &= ~front
+        if raster.cull_face in (gl.BACK, gl.FRONT_AND_BACK):
+            keep &= front
+
+    half = SUBPIXEL // 2
+    bx0, by0, bx1, by1 = bounds
+    box_x0 = np.maximum(-((half - np.minimum(np.minimum(x0, x1), x2)) // SUBPIXEL), bx0)
+    box_y0 = np.maximum(-((half - np.minimum(np.minimum(y0, y1), y2)) // SUBPIXEL), by0)
+    box_x1 = np.minimum((np.maximum(np.maximum(x0, x1), x2) - half) // SUBPIXEL, bx1 - 1)
+    box_y1 = np.minimum((np.maximum(np.maximum(y0, y1), y2) - half) // SUBPIXEL, by1 - 1)
+    keep &= (box_x0 <= box_x1) & (box_y0 <= box_y1)   # a pixel centre inside the bounds
+    kept = np.flatnonzero(keep)
+    bbox = np.stack([box_x0[kept], box_y0[kept], box_x1[kept], box_y1[kept]], axis=1)
+    return kept, bbox, area[kept]
 
 
 def interpolation_planes(wx: np.ndarray, wy: np.ndarray, cx: np.ndarray, cy: np.ndarray,
