@@ -22,7 +22,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from os import PathLike
 
-import imageio.v3 as iio
 import numpy as np
 
 from ..validation import finite_vector, integer
@@ -34,7 +33,9 @@ from .texture import Texture2D, latlong_texture
 def read_image(name: str, path: str | PathLike) -> np.ndarray:
     """An image file as (H, W, 3 or 4) float32, top row first: 8- and 16-bit integers
     scaled to [0, 1], floats kept (finite ones only), grey and grey-alpha files expanded
-    to RGB and RGBA (luminance). Errors name ``name``."""
+    to RGB and RGBA (luminance). Errors name ``name``. imageio is imported here, not
+    with softpipe (like the other writers and readers): 40 ms of every start-up."""
+    import imageio.v3 as iio
     try:
         image = np.asarray(iio.imread(path))
     except (OSError, ValueError) as error:
