@@ -8,10 +8,12 @@ import argparse
 import logging
 import sys
 from pathlib import Path
-
-import trimesh
+from typing import TYPE_CHECKING
 
 from .context import MAX_VIEWPORT
+
+if TYPE_CHECKING:
+    import trimesh
 
 MAX_FRAMES = 360
 
@@ -52,6 +54,7 @@ def parse_frames(text: str) -> int:
 
 def load_model(path: Path) -> trimesh.Trimesh:
     """The mesh in ``path`` (any format trimesh loads); ValueError if there is none."""
+    import trimesh  # here, not at import: 0.1 s of every start
     try:
         model = trimesh.load(path, force="mesh")
     except Exception as error:  # trimesh raises many kinds

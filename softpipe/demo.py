@@ -19,15 +19,18 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 
 import softpipe as sp
 from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size, show_compiling
 from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
 from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
+
+if TYPE_CHECKING:
+    import trimesh
 from softpipe.textures import (
     CubeMap,
     Texture2D,
@@ -172,6 +175,7 @@ def _lit_scene(ctx: sp.Context, frame: Frame) -> None:
 
 @lru_cache(maxsize=1)
 def _torus() -> sp.Mesh:
+    import trimesh  # here, not at import: 0.1 s of every start
     return sp.as_mesh(trimesh.creation.torus(major_radius=0.55, minor_radius=0.22,
                                              major_sections=96, minor_sections=48))
 

@@ -104,3 +104,13 @@ def test_drawing_every_demo_again_leaves_the_cache_as_it_was(tmp_path):
     assert listings[0], "nothing was cached"
     assert listings[1] == listings[0]
     assert listings[2] == listings[0]
+
+
+def test_importing_softpipe_and_the_demos_loads_neither_trimesh_nor_imageio():
+    """Start-up stays short: trimesh (0.1 s) and imageio (40 ms) are imported where a mesh
+    is built or loaded and where an image is read or written."""
+    code = ("import sys, softpipe, softpipe.demo, softpipe.bench; "
+            "print(sorted(m for m in ('trimesh', 'imageio') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"

@@ -23,7 +23,6 @@ from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
-import trimesh
 
 import softpipe as sp
 from softpipe.shapes import ground_square
@@ -115,6 +114,7 @@ def _floor() -> sp.Mesh:
 def ninja_mesh() -> sp.Mesh:
     """A figure of trimesh primitives in vertex colours: legs, body, belt, head, arms, a
     sword; its feet are 0.05 above the floor."""
+    import trimesh  # here, not at import: 0.1 s of every start
     def part(mesh, offset, rgb, rotation=None):
         if rotation is not None:
             mesh.apply_transform(rotation)

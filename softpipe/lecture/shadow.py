@@ -24,7 +24,6 @@ from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
-import trimesh
 
 import softpipe as sp
 from softpipe.programs import DECAL
@@ -114,6 +113,7 @@ def _ground() -> sp.Mesh:
 @lru_cache(maxsize=1)
 def jet_mesh() -> sp.Mesh:
     """A jet of trimesh primitives, nose along -z, JET_HEIGHT above the ground."""
+    import trimesh  # here, not at import: 0.1 s of every start
     rotate = trimesh.transformations.rotation_matrix
     parts = [
         (trimesh.creation.capsule(70.0, 7.0, count=[16, 16]), (0, 0, 0), (0.75, 0.75, 0.8)),
@@ -137,6 +137,7 @@ def jet_mesh() -> sp.Mesh:
 
 @lru_cache(maxsize=4)
 def _sphere(radius: float) -> sp.Mesh:
+    import trimesh
     return sp.as_mesh(trimesh.creation.uv_sphere(radius, count=(10, 10)))
 
 
