@@ -53,6 +53,13 @@ def boolean(name: str, value) -> bool:
     return bool(value)
 
 
+def optional_callable(name: str, value):
+    """``value`` if it is None or callable, else TypeError naming ``name``."""
+    if value is not None and not callable(value):
+        raise TypeError(f"{name}: expected a callable or None, got {type(value).__name__}")
+    return value
+
+
 def enum(name: str, value, allowed: Iterable[int]) -> int:
     """``value`` if it is one of the GL enumerants ``allowed``, else a ValueError."""
     allowed = tuple(allowed)

@@ -116,3 +116,10 @@ def test_a_figure_callable_draws_in_the_figures_place_mirrored_then_not():
         (np.sign(np.linalg.det(ctx.get_matrix(sp.MODELVIEW)[:3, :3])),
          ctx.is_enabled(sp.STENCIL_TEST))))
     assert seen == [(-1.0, True), (1.0, False)]
+
+
+def test_a_figure_that_is_not_callable_is_refused_before_any_state_changes():
+    ctx = sp.Context(32, 24)
+    with pytest.raises(TypeError, match="figure"):
+        mirror.mirror(ctx, figure="ninja")
+    assert not ctx.is_enabled(sp.STENCIL_TEST)

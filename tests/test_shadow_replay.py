@@ -153,3 +153,8 @@ def test_a_figure_callable_draws_the_lit_jet_and_the_shadow_still_comes_from_the
         ctx.draw(shadow.jet_mesh())
     assert np.array_equal(render(figure), render(None))
     assert calls == [True]
+
+
+def test_a_figure_that_is_not_callable_is_refused():
+    with pytest.raises(TypeError, match="figure"):
+        shadow.render_scene(sp.Context(32, 24), figure=3)

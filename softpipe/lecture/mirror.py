@@ -27,6 +27,7 @@ import numpy as np
 import softpipe as sp
 from softpipe.shapes import ground_square
 from softpipe.transforms import planar_reflection
+from softpipe.validation import optional_callable
 
 FLOOR_HALF_SIZE = 1.6
 LIGHT_POSITION = (1.5, 3.0, 2.0, 1.0)
@@ -162,6 +163,7 @@ def mirror(ctx: sp.Context, culling: bool = False, model: sp.Mesh | None = None,
         Draws the figure in drawNinja's place, both times, under the listing's state (for
         example ``ctx.draw(mesh, program, ...)``: a textured object with its program).
     """
+    optional_callable("figure", figure)
     if culling:
         ctx.enable(sp.CULL_FACE)
     ctx.disable(sp.DEPTH_TEST)                               # glDisable(GL_DEPTH_TEST);

@@ -30,7 +30,7 @@ from softpipe.programs import DECAL
 from softpipe.shapes import ground_square
 from softpipe.textures import Texture2D
 from softpipe.transforms import projected_shadow
-from softpipe.validation import finite_vector, integer
+from softpipe.validation import finite_vector, integer, optional_callable
 
 GROUND_HALF_SIZE = 140.0
 LIGHT_POSITION = np.array([-60.0, 120.0, -40.0, 1.0])       # a point light
@@ -157,6 +157,7 @@ def render_scene(ctx: sp.Context, light=LIGHT_POSITION, model: sp.Mesh | None = 
         Draws the lit jet (DrawJet(FALSE)) in its place, for example ``ctx.draw(model,
         program, ...)``; the shadow pass draws ``model``'s triangles.
     """
+    optional_callable("figure", figure)
     light = np.asarray(light, dtype=float)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)    # glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     DrawGround(ctx)                                          # DrawGround();
