@@ -28,9 +28,6 @@ from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size, show_
 from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
 from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
-
-if TYPE_CHECKING:
-    import trimesh
 from softpipe.textures import (
     CubeMap,
     Texture2D,
@@ -42,6 +39,9 @@ from softpipe.textures import (
 from softpipe.textures.normal_maps import normal_map_from_height
 from softpipe.transforms import rotation
 from softpipe.validation import integer, positive_finite
+
+if TYPE_CHECKING:
+    import trimesh
 
 
 @dataclass(frozen=True)

@@ -134,8 +134,8 @@ def _survivors(fx: np.ndarray, fy: np.ndarray, triangles: np.ndarray, raster: Ra
     """The triangles that survive culling and hold a pixel centre inside ``bounds``:
     their indices, (K, 4) bounding boxes of pixel centres (x0, y0, x1, y1) and signed
     snapped areas. Its own function so that its per-triangle temporaries (T of them,
-    before culling) are freed before the kept triangles' arrays are built (at 1.3M
-    triangles about 100 MiB less at the peak)."""
+    before culling) are freed before the kept triangles' arrays are built (measured at
+    1.3M triangles: 76 MiB less at the peak)."""
     i0, i1, i2 = triangles[:, 0], triangles[:, 1], triangles[:, 2]
     x0, x1, x2 = fx[i0], fx[i1], fx[i2]
     y0, y1, y2 = fy[i0], fy[i1], fy[i2]
