@@ -10,10 +10,11 @@ projected shadow listings with a C7E2f sphere in the figure's place, at 512x512 
 1024x768 with about 1k, 20k, 300k and 1.3M triangles; then the lit, untextured sphere of
 GL 1.x lighting. For each row: the median ms per frame (clear + draw) split by stage,
 llvmpipe's, the ratio, the raster stage's ns per covered pixel, the peak traced memory
-of a frame and the share of pixels on which the two images agree within 2/255. It also
-measures a fresh process's first frame with an empty and with a warm compile cache, and
-what the pixel history costs. Timings vary by up to ~1.6x between runs on a shared
-2-core machine; ratios within one run are steadier. Nothing here is a test.
+of a frame (also as a multiple of the mesh's and the framebuffer's arrays) and the
+share of pixels on which the two images agree within 2/255. It also measures a fresh
+process's first frame with an empty and with a warm compile cache, and what the pixel
+history costs. Timings vary by up to ~1.6x between runs on a shared 2-core machine;
+ratios within one run are steadier. Nothing here is a test.
 """
 
 from __future__ import annotations
@@ -221,8 +222,8 @@ def time_frames(ctx, scene_draw: Callable, mesh: sp.Mesh, repeat: int) -> list[f
 
 def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict:
     """Median ms per frame and per stage (summed over the frame's draws) of ``scene``
-    (default: the lit sphere), the peak traced MiB of one frame, the covered pixels and
-    the image (for the comparison)."""
+    (default: the lit sphere), the peak traced MiB of one frame and the MiB of
+    :func:`data_bytes`, the covered pixels and the image (for the comparison)."""
     set_up, draw = (scene.set_up, scene.draw) if scene else (set_up_scene, frame)
     ctx = sp.Context(*size)
     set_up(ctx)
@@ -249,9 +250,18 @@ def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict:
     result = {name: 1e3 * statistics.median(values[2:]) for name, values in stages.items()}
     result["total"] = 1e3 * statistics.median(totals)
     result["peak_mib"] = peak / 2**20
+    result["data_mib"] = data_bytes(mesh, ctx.device.framebuffer) / 2**20
     result["covered"] = int(np.count_nonzero(ctx.read_depth() < 1.0))
     result["image"] = ctx.read_pixels()
     return result
+
+
+def data_bytes(mesh: sp.Mesh, framebuffer) -> int:
+    """Bytes of what a frame cannot do without: the mesh's arrays (as stored) and the
+    framebuffer's buffers; the bench's peak memory is reported as a multiple of it."""
+    arrays = (mesh.positions, mesh.triangles, mesh.normals, mesh.texcoords, mesh.colors,
+              framebuffer.color, framebuffer.depth, framebuffer.stencil)
+    return sum(a.nbytes for a in arrays if a is not None)
 
 
 def time_llvmpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict | None:
@@ -360,8 +370,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{os.environ.get('LP_NUM_THREADS', 'default (CPU count)')}; median of "
           f"{args.repeat} frames after 2 warm-up frames\n")
     print("| scene | size | triangles | vertex | clip | setup | raster | softpipe ms | "
-          "llvmpipe ms | softpipe / llvmpipe | raster ns / pixel | peak MiB | agree |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "llvmpipe ms | softpipe / llvmpipe | raster ns / pixel | peak MiB | peak / data | "
+          "agree |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for scene in scenes():
         levels = scene.levels[:2] if args.quick else scene.levels
         for size in SIZES:
@@ -380,7 +391,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"| {scene.name} | {size[0]}x{size[1]} | {len(mesh.triangles):,} | "
                       + " | ".join(f"{ours[name]:.2f}" for name in STAGES)
                       + f" | {ours['total']:.2f} | {gl_ms} | {ratio} | {per_pixel:.0f} | "
-                      f"{ours['peak_mib']:.1f} | {agree} |", flush=True)
+                      f"{ours['peak_mib']:.1f} | {ours['peak_mib'] / ours['data_mib']:.1f} | "
+                      f"{agree} |", flush=True)
     print("\nPixel history (docs/teaching.md): the 640x480 mirror replay (set-up, four "
           "draws), ms:\n")
     traced = time_tracing(args.repeat)

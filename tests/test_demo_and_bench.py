@@ -159,11 +159,13 @@ def test_a_demo_is_registered_by_one_function_and_names_are_checked():
 def test_bench_measures_softpipe_and_llvmpipe_on_a_small_scene():
     mesh = sp.as_mesh(trimesh.creation.icosphere(subdivisions=1))
     ours = bench.time_softpipe((64, 48), mesh, repeat=3)
-    assert set(ours) == {*bench.STAGES, "total", "peak_mib", "covered", "image"}
+    assert set(ours) == {*bench.STAGES, "total", "peak_mib", "data_mib", "covered", "image"}
     assert all(np.isfinite(ours[name]) and ours[name] >= 0
                for name in (*bench.STAGES, "total", "peak_mib"))
     assert ours["total"] >= max(ours[name] for name in bench.STAGES)
     assert 0 < ours["covered"] < 64 * 48
+    stored = sum(a.nbytes for a in (mesh.positions, mesh.triangles, mesh.normals))
+    assert ours["data_mib"] * 2**20 == stored + 64 * 48 * (4 + 4)      # RGBA8 + depth
     theirs = bench.time_llvmpipe((64, 48), mesh, repeat=3)
     assert theirs is None or theirs["total"] > 0
 

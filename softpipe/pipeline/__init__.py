@@ -1,6 +1,6 @@
 """The pipeline: one draw runs its stages in the order data flows through them,
 
-vertex (NumPy) -> clip (homogeneous clipping, Numba) -> setup (NumPy) -> raster (the
+vertex (NumPy) -> clip (homogeneous clipping, Numba) -> setup (Numba) -> raster (the
 generated Numba fragment loop, with the per-fragment operations of fragment_ops) into
 a framebuffer,
 

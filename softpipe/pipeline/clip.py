@@ -12,18 +12,19 @@ partly outside the viewport keeps its exact edges and the rasterizer's scissor t
 viewport cuts it, while the band keeps window coordinates within +-32768 pixels of the
 viewport centre so the fixed-point edge functions of the setup stage cannot overflow.
 Triangles wholly inside are passed through untouched (the common case costs one
-vectorized test); those that cross a plane are clipped by Sutherland-Hodgman in Numba,
-interpolating every packed varying linearly in clip space (which is what makes
-perspective-correct interpolation of the clipped vertices right), and fanned back into
-triangles in the original primitive order. Each output triangle carries the index of
-the input triangle it came from (``source``), so the pixel history can name the
-triangle as the mesh gives it.
+parallel pass over the vertices for their outcodes: the same test as NumPy columns
+measured 35 ms at 655k vertices, about 1 ms here); those that cross a plane are clipped
+by Sutherland-Hodgman in Numba, interpolating every packed varying linearly in clip
+space (which is what makes perspective-correct interpolation of the clipped vertices
+right), and fanned back into triangles in the original primitive order. Each output
+triangle carries the index of the input triangle it came from (``source``), so the
+pixel history can name the triangle as the mesh gives it.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 PLANE_COUNT = 7
 W_MIN = np.finfo(np.float64).tiny
@@ -33,13 +34,6 @@ W_MIN = np.finfo(np.float64).tiny
 def guard_band(viewport_width: int, viewport_height: int) -> float:
     """g of the x/y planes |x| <= g w, in NDC units: +-32768 px around the centre."""
     return 65536.0 / max(viewport_width, viewport_height)
-
-
-def plane_distances(clip: np.ndarray, guard: float) -> np.ndarray:
-    """(N, 7) signed distances of clip positions to the seven planes; >= 0 is inside."""
-    x, y, z, w = clip[:, 0], clip[:, 1], clip[:, 2], clip[:, 3]
-    gw = guard * w
-    return np.stack([w - W_MIN, gw + x, gw - x, gw + y, gw - y, w + z, w - z], axis=1)
 
 
 def clip_triangles(vertices: np.ndarray, triangles: np.ndarray,
@@ -59,8 +53,7 @@ def clip_triangles(vertices: np.ndarray, triangles: np.ndarray,
     source : (T',) int64, the index in the input ``triangles`` of each output triangle
         (a clipped triangle fans into several with the same source).
     """
-    outside = plane_distances(vertices, guard) < 0.0                       # (N, 7)
-    outcodes = outside.astype(np.uint8) @ (1 << np.arange(PLANE_COUNT, dtype=np.uint8))
+    outcodes = outcodes_of(vertices, guard)
     if not outcodes.any():                                  # the common case: all inside
         return vertices, triangles, np.arange(len(triangles))
     corner_codes = outcodes[triangles]                                     # (T, 3)
@@ -86,7 +79,9 @@ def _referenced(vertices: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray
 
 
 @njit(cache=True)
-def _distance(vertex: np.ndarray, plane: int, guard: float) -> float:
+def plane_distance(vertex: np.ndarray, plane: int, guard: float) -> float:
+    """Signed distance of a clip position (x, y, z, w, ...) to plane 0..6 of the module
+    docstring, in that order; >= 0 is inside."""
     x, y, z, w = vertex[0], vertex[1], vertex[2], vertex[3]
     if plane == 0:
         return w - W_MIN
@@ -101,6 +96,19 @@ def _distance(vertex: np.ndarray, plane: int, guard: float) -> float:
     if plane == 5:
         return w + z
     return w - z
+
+
+@njit(cache=True, parallel=True)
+def outcodes_of(vertices, guard):
+    """(N,) uint8 outcodes: bit p set where the vertex is outside plane p."""
+    codes = np.zeros(vertices.shape[0], dtype=np.uint8)
+    for k in prange(vertices.shape[0]):
+        code = 0
+        for plane in range(PLANE_COUNT):
+            if plane_distance(vertices[k], plane, guard) < 0.0:
+                code |= 1 << plane
+        codes[k] = code
+    return codes
 
 
 @njit(cache=True)
@@ -145,8 +153,8 @@ def _clip_kernel(vertices, triangles, status, guard):
                 b = polygon[(k + 1) % count]
                 va = vertices[a] if a < n else new_vertices[a - n]
                 vb = vertices[b] if b < n else new_vertices[b - n]
-                da = _distance(va, plane, guard)
-                db = _distance(vb, plane, guard)
+                da = plane_distance(va, plane, guard)
+                db = plane_distance(vb, plane, guard)
                 if da >= 0.0 and kept < max_vertices:
                     clipped[kept] = a
                     kept += 1

@@ -1,4 +1,5 @@
-"""Stage 3, triangle setup (vectorized NumPy over all triangles).
+"""Stage 3, triangle setup: per vertex in vectorized NumPy, per triangle in a parallel
+Numba loop (one triangle per iteration, as a GPU's setup unit works).
 
 1. Viewport transform (GL 2.1 section 2.11.1): x_w = (x_ndc + 1) w/2 + x, likewise y,
    z_w = ((f - n) z_ndc + n + f) / 2.
@@ -13,6 +14,13 @@
 5. Pixel bounding boxes cut to the viewport, the framebuffer and the scissor box;
    the barycentric planes (from the unsnapped corners), polygon offset, and 1/w and the
    varyings per corner for perspective-correct interpolation.
+
+The steps run in Numba loops over both cores: per vertex (:func:`_window_coordinates`),
+then per triangle which ones survive (:func:`_survivors`) and the arrays of those only
+(:func:`_kept_triangles`), so no temporary the size of all triangles is made. The same
+steps as vectorized NumPy measured 107 ms at 1.3M triangles (17 ms here) and made
+temporaries for every triangle; the results are bit for bit the same (the same float64
+operations in the same order, no fast-math).
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit, prange
 
 from .. import constants as gl
 
@@ -84,38 +93,28 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
         The draw's viewport, depth range, culling, polygon offset and write bounds.
 
     Window coordinates, depth and 1/w are computed once per vertex; per-triangle arrays
-    are built only for the triangles that survive culling and have a pixel centre.
+    are built only for the triangles that survive culling and have a pixel centre. The
+    arrays are allocated here and filled by the Numba loops (so that NumPy, and a memory
+    trace, sees every one of them).
     """
     raster = state.raster
-    vx, vy, vw, vh = raster.viewport
-    inv_w = 1.0 / vertices[:, 3]                                   # w > 0 after clipping
-    wx = (vertices[:, 0] * inv_w + 1.0) * (vw / 2.0) + vx
-    wy = (vertices[:, 1] * inv_w + 1.0) * (vh / 2.0) + vy
-    fx = np.rint(wx * SUBPIXEL).astype(np.int64)
-    fy = np.rint(wy * SUBPIXEL).astype(np.int64)
-
-    kept, bbox, area = _survivors(fx, fy, triangles, raster, state.bounds)
-
-    # Order every kept triangle counter-clockwise: swap corners 1 and 2 of clockwise ones.
-    corners = triangles[kept]
-    clockwise = area < 0
-    corners[clockwise, 1], corners[clockwise, 2] = corners[clockwise, 2], corners[clockwise, 1]
-    area = np.abs(area)
-    cx, cy = fx[corners], fy[corners]                              # (T, 3) snapped corners
-
-    # Edge k runs from corner k+1 to corner k+2, the edge opposite corner k.
-    edges = np.empty((len(kept), 3, 3), dtype=np.int64)
-    owned = np.empty((len(kept), 3), dtype=bool)
-    for k in range(3):
-        a, b = (k + 1) % 3, (k + 2) % 3
-        dx, dy = cx[:, b] - cx[:, a], cy[:, b] - cy[:, a]
-        edges[:, k, 0], edges[:, k, 1] = -dy, dx
-        edges[:, k, 2] = dy * cx[:, a] - dx * cy[:, a]
-        owned[:, k] = (dy < 0) | ((dy == 0) & (dx > 0))           # left or bottom edge
-
-    plane = interpolation_planes(wx[corners], wy[corners], cx, cy, area)
-    near, far = raster.depth_range
-    depth = ((far - near) * vertices[:, 2] * inv_w + (near + far)) / 2.0
+    n, count = len(vertices), len(triangles)
+    inv_w, wx, wy, depth = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    fx, fy = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    _window_coordinates(vertices, raster.viewport, raster.depth_range,
+                        inv_w, wx, wy, fx, fy, depth)
+    keep = np.empty(count, dtype=bool)
+    _survivors(fx, fy, triangles, raster.front_face == gl.CCW, *_kept_sides(raster),
+               state.bounds, keep)
+    kept = np.flatnonzero(keep)
+    count = len(kept)
+    corners = np.empty((count, 3), dtype=np.int64)
+    edges = np.empty((count, 3, 3), dtype=np.int64)
+    bias = np.empty((count, 3), dtype=np.int64)
+    bbox = np.empty((count, 4), dtype=np.int64)
+    plane = np.empty((count, 6))
+    _kept_triangles(fx, fy, wx, wy, triangles, kept, state.bounds,
+                    corners, edges, bias, bbox, plane)
     if raster.polygon_offset_fill:
         offset = polygon_offset(plane, depth[corners], raster.polygon_offset_factor,
                                 raster.polygon_offset_units)
@@ -123,71 +122,131 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
         offset = np.zeros(len(kept))
 
     return SetupTriangles(
-        corners=corners, edges=edges, bias=(~owned).astype(np.int64), bbox=bbox,
-        plane=plane, depth_offset=offset, depth=depth, inv_w=inv_w,
-        varyings=vertices[:, 4:], primitive=kept,
+        corners=corners, edges=edges, bias=bias, bbox=bbox, plane=plane,
+        depth_offset=offset, depth=depth, inv_w=inv_w, varyings=vertices[:, 4:],
+        primitive=kept,
     )
 
 
-def _survivors(fx: np.ndarray, fy: np.ndarray, triangles: np.ndarray, raster: Rasterization,
-               bounds: tuple[int, int, int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The triangles that survive culling and hold a pixel centre inside ``bounds``:
-    their indices, (K, 4) bounding boxes of pixel centres (x0, y0, x1, y1) and signed
-    snapped areas. Its own function so that its per-triangle temporaries (T of them,
-    before culling) are freed before the kept triangles' arrays are built (measured at
-    1.3M triangles: 76 MiB less at the peak)."""
-    i0, i1, i2 = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    x0, x1, x2 = fx[i0], fx[i1], fx[i2]
-    y0, y1, y2 = fy[i0], fy[i1], fy[i2]
-    area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
-    front = area > 0 if raster.front_face == gl.CCW else area < 0
-    keep = area != 0
-    if raster.cull_face_enabled:
-        if raster.cull_face in (gl.FRONT, gl.FRONT_AND_BACK):
-            keep &= ~front
-        if raster.cull_face in (gl.BACK, gl.FRONT_AND_BACK):
-            keep &= front
+@njit(cache=True, parallel=True, error_model="numpy")
+def _window_coordinates(vertices, viewport, depth_range, inv_w, wx, wy, fx, fy, depth):
+    """Per vertex (steps 1-2), into the (N,) arrays given: 1/w, window x and y, x and y
+    snapped to 1/256 pixel (int64, round half to even) and window depth."""
+    vx, vy, vw, vh = viewport
+    near, far = depth_range
+    for k in prange(vertices.shape[0]):
+        inv_w[k] = 1.0 / vertices[k, 3]                           # w > 0 after clipping
+        wx[k] = (vertices[k, 0] * inv_w[k] + 1.0) * (vw / 2.0) + vx
+        wy[k] = (vertices[k, 1] * inv_w[k] + 1.0) * (vh / 2.0) + vy
+        fx[k] = np.int64(np.rint(wx[k] * SUBPIXEL))
+        fy[k] = np.int64(np.rint(wy[k] * SUBPIXEL))
+        depth[k] = ((far - near) * vertices[k, 2] * inv_w[k] + (near + far)) / 2.0
 
+
+def _kept_sides(raster: Rasterization) -> tuple[bool, bool]:
+    """(front faces are drawn, back faces are drawn) under glCullFace."""
+    if not raster.cull_face_enabled:
+        return True, True
+    return (raster.cull_face not in (gl.FRONT, gl.FRONT_AND_BACK),
+            raster.cull_face not in (gl.BACK, gl.FRONT_AND_BACK))
+
+
+@njit(cache=True, error_model="numpy")
+def snapped_area(fx, fy, k0, k1, k2):
+    """Twice the signed area of the snapped triangle (k0, k1, k2), in 1/256-pixel units
+    squared (GL 2.1 eq. 3.6; > 0 counter-clockwise). Exact: int64."""
+    x0, x1, x2 = fx[k0], fx[k1], fx[k2]
+    y0, y1, y2 = fy[k0], fy[k1], fy[k2]
+    return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+
+
+@njit(cache=True, error_model="numpy")
+def pixel_box(fx, fy, k0, k1, k2, bounds):
+    """(x0, y0, x1, y1), inclusive: the pixels whose centres (i + 1/2, j + 1/2) lie in
+    the snapped corners' bounding box, cut to ``bounds`` (x1, y1 exclusive there); empty
+    (x0 > x1 or y0 > y1) when none does."""
     half = SUBPIXEL // 2
     bx0, by0, bx1, by1 = bounds
-    box_x0 = np.maximum(-((half - np.minimum(np.minimum(x0, x1), x2)) // SUBPIXEL), bx0)
-    box_y0 = np.maximum(-((half - np.minimum(np.minimum(y0, y1), y2)) // SUBPIXEL), by0)
-    box_x1 = np.minimum((np.maximum(np.maximum(x0, x1), x2) - half) // SUBPIXEL, bx1 - 1)
-    box_y1 = np.minimum((np.maximum(np.maximum(y0, y1), y2) - half) // SUBPIXEL, by1 - 1)
-    keep &= (box_x0 <= box_x1) & (box_y0 <= box_y1)   # a pixel centre inside the bounds
-    kept = np.flatnonzero(keep)
-    bbox = np.stack([box_x0[kept], box_y0[kept], box_x1[kept], box_y1[kept]], axis=1)
-    return kept, bbox, area[kept]
+    x0 = max(-((half - min(fx[k0], fx[k1], fx[k2])) // SUBPIXEL), bx0)
+    y0 = max(-((half - min(fy[k0], fy[k1], fy[k2])) // SUBPIXEL), by0)
+    x1 = min((max(fx[k0], fx[k1], fx[k2]) - half) // SUBPIXEL, bx1 - 1)
+    y1 = min((max(fy[k0], fy[k1], fy[k2]) - half) // SUBPIXEL, by1 - 1)
+    return x0, y0, x1, y1
 
 
-def interpolation_planes(wx: np.ndarray, wy: np.ndarray, cx: np.ndarray, cy: np.ndarray,
-                         snapped_area: np.ndarray) -> np.ndarray:
-    """(T, 6) planes of the barycentrics b1, b2 over window space, from the *unsnapped*
-    corners (T, 3) as llvmpipe computes its attribute planes: depth and varyings then
-    follow the exact triangle, not the one moved by up to 1/512 px by snapping.
+@njit(cache=True, parallel=True, error_model="numpy")
+def _survivors(fx, fy, triangles, ccw_is_front, keep_front, keep_back, bounds, keep):
+    """Per triangle, into the (T,) bool ``keep``: does it survive culling and hold a
+    pixel centre inside ``bounds``?"""
+    for t in prange(triangles.shape[0]):
+        k0, k1, k2 = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        area = snapped_area(fx, fy, k0, k1, k2)
+        front = area > 0 if ccw_is_front else area < 0
+        x0, y0, x1, y1 = pixel_box(fx, fy, k0, k1, k2, bounds)
+        keep[t] = (area != 0 and (keep_front if front else keep_back)
+                   and x0 <= x1 and y0 <= y1)
+
+
+@njit(cache=True, error_model="numpy")
+def edge_function(xa, ya, xb, yb):
+    """(A, B, C, bias) of the edge from a to b, E(p) = A p_x + B p_y + C >= 0 on its
+    left (the interior of a counter-clockwise triangle); bias 0 when the edge owns the
+    centres on it (a left edge, dy < 0, or a bottom edge, dy = 0 and dx > 0), else 1."""
+    dx, dy = xb - xa, yb - ya
+    owned = dy < 0 or (dy == 0 and dx > 0)
+    return -dy, dx, dy * xa - dx * ya, 0 if owned else 1
+
+
+@njit(cache=True, error_model="numpy")
+def interpolation_plane(wx0, wy0, wx1, wy1, wx2, wy2, cx, cy, area):
+    """The plane (x0, y0, db1/dx, db1/dy, db2/dx, db2/dy) of the barycentrics b1, b2
+    over window space, from the *unsnapped* corners as llvmpipe computes its attribute
+    planes: depth and varyings then follow the exact triangle, not the one moved by up
+    to 1/512 px by snapping.
 
     p - v0 = b1 (v1 - v0) + b2 (v2 - v0) gives b1 = ((x - x0)(y2 - y0) - (y - y0)(x2 - x0)) / A,
     b2 = ((y - y0)(x1 - x0) - (x - x0)(y1 - y0)) / A, A = twice the signed area.
     A triangle that snapping changed a lot (unsnapped area of the other sign, or less than
-    half the snapped one: slivers) uses its snapped corners, whose planes stay bounded.
+    half the snapped ``area``: slivers) uses its snapped corners ``cx``, ``cy``, whose
+    planes stay bounded.
     """
     scale = 1.0 / SUBPIXEL
-    ex1, ey1 = wx[:, 1] - wx[:, 0], wy[:, 1] - wy[:, 0]
-    ex2, ey2 = wx[:, 2] - wx[:, 0], wy[:, 2] - wy[:, 0]
+    ex1, ey1 = wx1 - wx0, wy1 - wy0
+    ex2, ey2 = wx2 - wx0, wy2 - wy0
     area_f = ex1 * ey2 - ex2 * ey1
-    unstable = area_f < (0.5 * scale * scale) * snapped_area
-    if unstable.any():
-        wx = np.where(unstable[:, None], cx * scale, wx)
-        wy = np.where(unstable[:, None], cy * scale, wy)
-        ex1, ey1 = wx[:, 1] - wx[:, 0], wy[:, 1] - wy[:, 0]
-        ex2, ey2 = wx[:, 2] - wx[:, 0], wy[:, 2] - wy[:, 0]
+    if area_f < (0.5 * scale * scale) * area:
+        wx0, wy0 = cx[0] * scale, cy[0] * scale
+        ex1, ey1 = cx[1] * scale - wx0, cy[1] * scale - wy0
+        ex2, ey2 = cx[2] * scale - wx0, cy[2] * scale - wy0
         area_f = ex1 * ey2 - ex2 * ey1
     inv = 1.0 / area_f
-    plane = np.empty((len(wx), 6))
-    plane[:, 0], plane[:, 1] = wx[:, 0], wy[:, 0]
-    plane[:, 2], plane[:, 3] = ey2 * inv, -ex2 * inv
-    plane[:, 4], plane[:, 5] = -ey1 * inv, ex1 * inv
-    return plane
+    return wx0, wy0, ey2 * inv, -ex2 * inv, -ey1 * inv, ex1 * inv
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _kept_triangles(fx, fy, wx, wy, triangles, kept, bounds, corners, edges, bias, bbox,
+                    plane):
+    """The loop's arrays (:class:`SetupTriangles`) of the ``kept`` triangles, into those
+    given: corners in counter-clockwise order (corners 1 and 2 of a clockwise one
+    swapped), edge k from corner k+1 to corner k+2 (opposite corner k), bias, box and
+    plane."""
+    for i in prange(kept.shape[0]):
+        t = kept[i]
+        k0, k1, k2 = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        area = snapped_area(fx, fy, k0, k1, k2)
+        if area < 0:
+            k1, k2 = k2, k1
+            area = -area
+        corners[i, 0], corners[i, 1], corners[i, 2] = k0, k1, k2
+        bbox[i, 0], bbox[i, 1], bbox[i, 2], bbox[i, 3] = pixel_box(fx, fy, k0, k1, k2, bounds)
+        cx = (fx[k0], fx[k1], fx[k2])
+        cy = (fy[k0], fy[k1], fy[k2])
+        for k, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):
+            edges[i, k, 0], edges[i, k, 1], edges[i, k, 2], bias[i, k] = edge_function(
+                cx[a], cy[a], cx[b], cy[b])
+        (plane[i, 0], plane[i, 1], plane[i, 2], plane[i, 3], plane[i, 4],
+         plane[i, 5]) = interpolation_plane(wx[k0], wy[k0], wx[k1], wy[k1], wx[k2], wy[k2],
+                                            cx, cy, area)
 
 
 def polygon_offset(plane: np.ndarray, depth: np.ndarray, factor: float, units: float) -> np.ndarray:
