@@ -37,7 +37,7 @@ def guard_band(viewport_width: int, viewport_height: int) -> float:
 
 
 def clip_triangles(vertices: np.ndarray, triangles: np.ndarray,
-                   guard: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                   guard: float) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Clip triangles against the clip volume.
 
     Parameters
@@ -51,11 +51,13 @@ def clip_triangles(vertices: np.ndarray, triangles: np.ndarray,
         kept triangles use and the new vertices on the planes.
     triangles : (T', 3) int64 indices into them, in primitive order.
     source : (T',) int64, the index in the input ``triangles`` of each output triangle
-        (a clipped triangle fans into several with the same source).
+        (a clipped triangle fans into several with the same source); None when every
+        triangle is wholly inside (the inputs are returned, and source would be
+        0..T-1: 10 MiB at 1.3M triangles that only the pixel history reads).
     """
     outcodes = outcodes_of(vertices, guard)
     if not outcodes.any():                                  # the common case: all inside
-        return vertices, triangles, np.arange(len(triangles))
+        return vertices, triangles, None
     corner_codes = outcodes[triangles]                                     # (T, 3)
     rejected = (corner_codes[:, 0] & corner_codes[:, 1] & corner_codes[:, 2]) != 0
     crossing = ((corner_codes[:, 0] | corner_codes[:, 1] | corner_codes[:, 2]) != 0) & ~rejected

@@ -130,7 +130,8 @@ def run_draw(framebuffer: Framebuffer, mesh: Mesh, program: Program,
             arrays = trace.loop_arrays(setup.bbox)
             rasterize(framebuffer, setup, state.ops, program.fragment, fragment_uniforms,
                       fragment_textures, arrays)
-            trace.record_draw(call, *arrays[1:], source[setup.primitive], clip_positions,
+            primitive = setup.primitive if source is None else source[setup.primitive]
+            trace.record_draw(call, *arrays[1:], primitive, clip_positions,
                               mesh.triangles, viewport)
     times["raster"] = time.perf_counter() - start
     return times

@@ -46,15 +46,19 @@ interior above. GL only requires some such rule; this is what Mesa's llvmpipe do
 a framebuffer object, measured (tests/gl/test_coverage_vs_gl.py). It is D3D's "top-left"
 rule seen in a y-down image, i.e. with the rows of ``read_pixels``."""
 
+MAX_VERTICES = 2**31 - 1
+"""Most vertices one draw may have after clipping: the corners are stored as int32 (an
+(N, 4) float64 array of that many vertices alone would take 64 GiB)."""
+
 
 @dataclass(frozen=True)
 class SetupTriangles:
     """What the fragment loop reads: T triangles over N vertices with K varyings.
 
-    corners : (T, 3) int64 vertex indices, counter-clockwise in window space.
+    corners : (T, 3) int32 vertex indices, counter-clockwise in window space.
     edges : (T, 3, 3) int64, A, B, C of each edge function in 1/256-pixel units.
-    bias : (T, 3) int64, the smallest E_k that is inside: 0 on owned edges, else 1.
-    bbox : (T, 4) int64, pixel rectangle x0, y0, x1, y1 (inclusive), inside the bounds.
+    bias : (T, 3) int8, the smallest E_k that is inside: 0 on owned edges, else 1.
+    bbox : (T, 4) int32, pixel rectangle x0, y0, x1, y1 (inclusive), inside the bounds.
     plane : (T, 6) float64, x0, y0 and the x and y slopes of b1 and b2: the barycentrics
         at a point are b1 = s1x (x - x0) + s1y (y - y0), likewise b2, b0 = 1 - b1 - b2.
     depth_offset : (T,) float64, glPolygonOffset's offset (zeros when disabled).
@@ -99,6 +103,8 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
     """
     raster = state.raster
     n, count = len(vertices), len(triangles)
+    if n > MAX_VERTICES:
+        raise ValueError(f"vertices: at most {MAX_VERTICES} per draw, got {n}")
     inv_w, wx, wy, depth = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     fx, fy = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
     _window_coordinates(vertices, raster.viewport, raster.depth_range,
@@ -108,10 +114,10 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
                state.bounds, keep)
     kept = np.flatnonzero(keep)
     count = len(kept)
-    corners = np.empty((count, 3), dtype=np.int64)
+    corners = np.empty((count, 3), dtype=np.int32)
     edges = np.empty((count, 3, 3), dtype=np.int64)
-    bias = np.empty((count, 3), dtype=np.int64)
-    bbox = np.empty((count, 4), dtype=np.int64)
+    bias = np.empty((count, 3), dtype=np.int8)
+    bbox = np.empty((count, 4), dtype=np.int32)
     plane = np.empty((count, 6))
     _kept_triangles(fx, fy, wx, wy, triangles, kept, state.bounds,
                     corners, edges, bias, bbox, plane)

@@ -98,3 +98,11 @@ def test_setup_is_the_same_for_one_and_two_threads():
     assert len(one) > 1000
     for name in ("corners", "edges", "bias", "bbox", "plane", "depth", "inv_w", "primitive"):
         assert np.array_equal(getattr(one, name), getattr(both, name)), name
+
+
+def test_a_draw_with_more_vertices_than_int32_corners_hold_is_refused(monkeypatch):
+    from softpipe.pipeline import setup
+    monkeypatch.setattr(setup, "MAX_VERTICES", 5)
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="vertices: at most 5 per draw, got 6"):
+        setup_triangles(_vertices(rng, 6), np.array([[0, 1, 2]]), _state(False, gl.CCW, gl.BACK))
