@@ -89,7 +89,8 @@ class FragmentProgram:
         # Not cached on its own: the program is compiled into each generated loop, whose
         # disk cache is keyed on the program's source and softpipe's (Numba's own cache
         # would keep a program compiled against old versions of the samplers it calls).
-        self.kernel = njit(function, error_model="numpy")
+        # forceinline: LLVM merges it into each loop (docs/programs.md, "inlined by LLVM").
+        self.kernel = njit(function, error_model="numpy", forceinline=True)
         self.varyings = dict(varyings)
         self.uniforms = uniforms
         self.uniform_shapes = shapes
