@@ -1,5 +1,5 @@
-"""Stage 3, triangle setup: per vertex in vectorized NumPy, per triangle in a parallel
-Numba loop (one triangle per iteration, as a GPU's setup unit works).
+"""Stage 3, triangle setup: parallel Numba loops, one vertex and then one triangle per
+iteration (as a GPU's setup unit works).
 
 1. Viewport transform (GL 2.1 section 2.11.1): x_w = (x_ndc + 1) w/2 + x, likewise y,
    z_w = ((f - n) z_ndc + n + f) / 2.
@@ -102,14 +102,14 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
     trace, sees every one of them).
     """
     raster = state.raster
-    n, count = len(vertices), len(triangles)
+    n = len(vertices)
     if n > MAX_VERTICES:
         raise ValueError(f"vertices: at most {MAX_VERTICES} per draw, got {n}")
     inv_w, wx, wy, depth = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     fx, fy = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
     _window_coordinates(vertices, raster.viewport, raster.depth_range,
                         inv_w, wx, wy, fx, fy, depth)
-    keep = np.empty(count, dtype=bool)
+    keep = np.empty(len(triangles), dtype=bool)
     _survivors(fx, fy, triangles, raster.front_face == gl.CCW, *_kept_sides(raster),
                state.bounds, keep)
     kept = np.flatnonzero(keep)
@@ -233,7 +233,8 @@ def interpolation_plane(wx0, wy0, wx1, wy1, wx2, wy2, cx, cy, area):
 def _kept_triangles(fx, fy, wx, wy, triangles, kept, bounds, corners, edges, bias, bbox,
                     plane):
     """The loop's arrays (:class:`SetupTriangles`) of the ``kept`` triangles, into those
-    given: corners in counter-clockwise order (corners 1 and 2 of a clockwise one
+    given (area and box computed again from the snapped corners, cheaper than keeping
+    them for every triangle): corners in counter-clockwise order (corners 1 and 2 of a clockwise one
     swapped), edge k from corner k+1 to corner k+2 (opposite corner k), bias, box and
     plane."""
     for i in prange(kept.shape[0]):
