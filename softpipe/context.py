@@ -32,6 +32,7 @@ from . import transforms
 from .mesh import as_mesh
 from .pipeline.device import RasterDevice
 from .pipeline.draw import DrawState, draw_state
+from .pipeline.samples import SAMPLE_COUNTS
 from .pipeline.trace import PixelHistory, PixelTrace
 from .programs.fixed_function import FIXED_FUNCTION
 from .programs.program import Program
@@ -51,6 +52,7 @@ MAX_VIEWPORT = 16384
 
 _CAPABILITIES = (gl.DEPTH_TEST, gl.STENCIL_TEST, gl.BLEND, gl.CULL_FACE, gl.LIGHTING,
                  gl.COLOR_MATERIAL, gl.NORMALIZE, gl.SCISSOR_TEST, gl.POLYGON_OFFSET_FILL,
+                 gl.MULTISAMPLE,
                  *range(gl.LIGHT0, gl.LIGHT0 + gl.MAX_LIGHTS))
 _LIGHT_VECTORS = {gl.AMBIENT: 4, gl.DIFFUSE: 4, gl.SPECULAR: 4, gl.POSITION: 4,
                   gl.SPOT_DIRECTION: 3}
@@ -69,7 +71,13 @@ class Context:
     hdr : bool
         A float32 colour buffer with unclamped fragment colours (a floating-point
         colour buffer); the default is GL_RGBA8.
-    device : callable(width, height, hdr) -> device, optional
+    samples : int
+        Samples per pixel: 1 (the default), or 2, 4, 8 or 16 for a multisample
+        framebuffer (GL_SAMPLE_BUFFERS 1). With GL_MULTISAMPLE on, as it is by default,
+        coverage, depth and stencil are per sample and the fragment program runs once
+        per pixel and triangle; :meth:`read_pixels` returns the resolve, the average of
+        each pixel's samples. See docs/multisampling.md.
+    device : callable(width, height, hdr, samples=...) -> device, optional
         What draws: :class:`softpipe.pipeline.device.RasterDevice` (softpipe's pipeline,
         the default) or :class:`softpipe.gl.GLDevice` (a real OpenGL). Every state call
         is the Context's own either way; only clears, draws and reads go to the device.
@@ -82,18 +90,24 @@ class Context:
     """The methods that change the framebuffer's contents; every other call only sets
     state (what a step-through may rely on to skip copying unchanged buffers)."""
 
-    def __init__(self, width: int, height: int, *, hdr: bool = False,
-                 device: Callable[[int, int, bool], object] | None = None):
+    def __init__(self, width: int, height: int, *, hdr: bool = False, samples: int = 1,
+                 device: Callable[..., object] | None = None):
         width = integer("width", width, 1)
         height = integer("height", height, 1)
         if width > MAX_VIEWPORT or height > MAX_VIEWPORT:
             raise ValueError(f"width, height: at most {MAX_VIEWPORT} pixels, got {width}x{height}")
         hdr = boolean("hdr", hdr)
+        samples = integer("samples", samples)
+        if samples not in SAMPLE_COUNTS:
+            raise ValueError(f"samples: expected one of {', '.join(map(str, SAMPLE_COUNTS))}, "
+                             f"got {samples}")
         if device is not None and not callable(device):
             raise TypeError(f"device: expected a device class or factory "
-                            f"(width, height, hdr) -> device, got {type(device).__name__}")
+                            f"(width, height, hdr, samples=...) -> device, "
+                            f"got {type(device).__name__}")
         self.width, self.height = width, height
-        self.device = (RasterDevice if device is None else device)(width, height, hdr)
+        self.device = (RasterDevice if device is None else device)(width, height, hdr,
+                                                                   samples=samples)
         """What draws: softpipe's pipeline or the GL one (see the class docstring)."""
         self.ops = FragmentOps(scissor=(0, 0, width, height))
         self.raster = Rasterization(viewport=(0, 0, width, height))
@@ -115,6 +129,11 @@ class Context:
     def hdr(self) -> bool:
         """Whether the colour buffer is floating point."""
         return self.device.framebuffer.hdr
+
+    @property
+    def samples(self) -> int:
+        """Samples per pixel of the framebuffer (GL_SAMPLES; 1 without multisampling)."""
+        return self.device.framebuffer.samples
 
     @property
     def stage_seconds(self) -> dict[str, float]:
@@ -191,6 +210,7 @@ class Context:
             gl.SCISSOR_TEST: (self.ops, "scissor_test"),
             gl.CULL_FACE: (self.raster, "cull_face_enabled"),
             gl.POLYGON_OFFSET_FILL: (self.raster, "polygon_offset_fill"),
+            gl.MULTISAMPLE: (self.raster, "multisample"),
             gl.LIGHTING: (self.lighting, "enabled"),
             gl.COLOR_MATERIAL: (self.lighting, "color_material"),
             gl.NORMALIZE: (self.lighting, "normalize"),
@@ -500,6 +520,10 @@ class Context:
                 f"trace_pixels: the {type(self.device).__name__} keeps no per-fragment record "
                 "to build a pixel history from (device.can_trace is False); trace the same "
                 "calls on a softpipe Context")
+        if self.samples > 1:
+            raise NotImplementedError(
+                f"trace_pixels: a pixel history records one sample per pixel; this Context "
+                f"has {self.samples}: trace the same calls on a Context with samples=1")
         self._trace = PixelTrace(pixels, self.width, self.height, self.hdr)
         self._tracing = True
 
@@ -528,12 +552,23 @@ class Context:
         return self.device.read_color_float()
 
     def read_depth(self) -> np.ndarray:
-        """(H, W) float32 window depth, top row first (all 1.0 if never allocated)."""
+        """(H, W) float32 window depth, top row first (all 1.0 if never allocated); of a
+        multisample buffer, sample 0 of each pixel (GL reads no depth from one: a blit
+        to a single-sample buffer picks a sample, which one is the implementation's)."""
         return self.device.read_depth()
 
     def read_stencil(self) -> np.ndarray:
-        """(H, W) uint8 stencil, top row first (all 0 if never allocated)."""
+        """(H, W) uint8 stencil, top row first (all 0 if never allocated); of a
+        multisample buffer, sample 0 of each pixel, as :meth:`read_depth`."""
         return self.device.read_stencil()
+
+    def read_samples(self, buffer: str = "color") -> np.ndarray:
+        """Every sample of ``buffer`` ("color", "depth" or "stencil"), top row first:
+        (H, W, S, 4) uint8 colour (float32 for HDR), (H, W, S) float32 depth or uint8
+        stencil, S = :attr:`samples` (GL's texelFetch of a multisample texture)."""
+        if buffer not in ("color", "depth", "stencil"):
+            raise ValueError(f"buffer: expected 'color', 'depth' or 'stencil', got {buffer!r}")
+        return self.device.read_samples(buffer)
 
     def save_png(self, path, alpha: bool = False) -> None:
         """Write the colour buffer as a PNG through imageio, top row first: RGB, or RGBA

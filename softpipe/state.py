@@ -104,7 +104,8 @@ class FragmentOps:
 
 @dataclass
 class Rasterization:
-    """Culling, polygon offset, viewport and depth range."""
+    """Culling, polygon offset, viewport, depth range and GL_MULTISAMPLE (on by default,
+    as in GL; it only matters on a multisample framebuffer)."""
 
     cull_face_enabled: bool = False
     cull_face: int = gl.BACK
@@ -114,6 +115,7 @@ class Rasterization:
     polygon_offset_units: float = 0.0
     viewport: tuple[int, int, int, int] = (0, 0, 0, 0)
     depth_range: tuple[float, float] = (0.0, 1.0)
+    multisample: bool = True
 
 
 CLEAR_VALUES = {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}

@@ -25,6 +25,10 @@ RGBA8 = 0x8058
 RGBA32F = 0x8814
 DEPTH32F_STENCIL8 = 0x8CAD
 MAX_RENDERBUFFER_SIZE = 0x84E8
+MAX_SAMPLES = 0x8D57
+TEXTURE_2D_MULTISAMPLE = 0x9100
+READ_FRAMEBUFFER = 0x8CA8
+DRAW_FRAMEBUFFER = 0x8CA9
 
 RGBA = 0x1908
 DEPTH_COMPONENT = 0x1902
@@ -68,12 +72,11 @@ DITHER = 0x0BD0
 DEPTH_CLAMP = 0x864F
 RASTERIZER_DISCARD = 0x8C89
 FRAMEBUFFER_SRGB = 0x8DB9
-MULTISAMPLE = 0x809D
 SAMPLE_ALPHA_TO_COVERAGE = 0x809E
 SAMPLE_COVERAGE = 0x80A0
 SAMPLE_MASK = 0x8E51
 COLOR_LOGIC_OP = 0x0BF2
-UNUSED_CAPABILITIES = (DITHER, DEPTH_CLAMP, RASTERIZER_DISCARD, FRAMEBUFFER_SRGB, MULTISAMPLE,
+UNUSED_CAPABILITIES = (DITHER, DEPTH_CLAMP, RASTERIZER_DISCARD, FRAMEBUFFER_SRGB,
                        SAMPLE_ALPHA_TO_COVERAGE, SAMPLE_COVERAGE, SAMPLE_MASK, COLOR_LOGIC_OP)
 """Capabilities softpipe does not have: kept disabled for every clear and draw (GL enables
 DITHER by default; softpipe never dithers)."""
@@ -117,6 +120,11 @@ _SIGNATURES = {
     "glDeleteRenderbuffers": (None, _sizei, _uint_p),
     "glBindRenderbuffer": (None, _enum, _uint),
     "glRenderbufferStorage": (None, _enum, _enum, _sizei, _sizei),
+    "glRenderbufferStorageMultisample": (None, _enum, _sizei, _enum, _sizei, _sizei),
+    "glTexImage2DMultisample": (None, _enum, _sizei, _enum, _sizei, _sizei, _boolean),
+    "glFramebufferTexture2D": (None, _enum, _enum, _enum, _uint, c_int),
+    "glBlitFramebuffer": (None, c_int, c_int, c_int, c_int, c_int, c_int, c_int, c_int,
+                          _bitfield, _enum),
     "glReadBuffer": (None, _enum),
     "glReadPixels": (None, c_int, c_int, _sizei, _sizei, _enum, _enum, c_void_p),
     "glPixelStorei": (None, _enum, c_int),

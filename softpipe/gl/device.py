@@ -14,7 +14,8 @@ per-fragment or rasterization state; the framebuffer object is the device's own 
 never ``use()``-d through moderngl. Every clear and draw first sets, with raw GL calls
 (:mod:`softpipe.gl.calls`), the framebuffer binding and all of: viewport, depth range,
 scissor, stencil, depth, blend, colour mask, culling, polygon offset, polygon mode,
-and the capabilities softpipe lacks (dithering, sRGB, multisampling ...) off. Nothing
+multisampling, and the capabilities softpipe lacks (dithering, sRGB, alpha to
+coverage ...) off. Nothing
 GL-side is assumed to persist between calls, so two GL devices can be interleaved.
 
 Capabilities: the device draws any :class:`softpipe.Program` that carries a GLSL half
@@ -52,8 +53,8 @@ class GLDevice:
     """A GL framebuffer object and the calls that draw into it; see the module docstring.
 
     The framebuffer is GL_RGBA8 colour (GL_RGBA32F with ``hdr=True``) and
-    GL_DEPTH32F_STENCIL8 depth and stencil, cleared to GL's defaults (what softpipe's
-    new buffers hold). Raises :class:`softpipe.gl.GLUnavailableError` where no GL
+    GL_DEPTH32F_STENCIL8 depth and stencil, of ``samples`` samples per pixel, cleared to
+    GL's defaults (what softpipe's new buffers hold). Raises :class:`softpipe.gl.GLUnavailableError` where no GL
     context can be made.
 
     ``resident=True`` keeps each drawn mesh object's vertex and index buffers on the GL
@@ -64,10 +65,11 @@ class GLDevice:
 
     can_trace = False
 
-    def __init__(self, width: int, height: int, hdr: bool = False, *, resident: bool = False):
+    def __init__(self, width: int, height: int, hdr: bool = False, *, samples: int = 1,
+                 resident: bool = False):
         self._shared = shared_context()
         self._resident: dict[int, tuple[weakref.ref, dict]] | None = {} if resident else None
-        self.framebuffer = GLFramebuffer(self._shared, width, height, hdr)
+        self.framebuffer = GLFramebuffer(self._shared, width, height, hdr, samples)
         self.stage_seconds: dict[str, float] = {}
         fresh = draw_state(FragmentOps(scissor=(0, 0, width, height)),
                            Rasterization(viewport=(0, 0, width, height)), width, height)
@@ -98,7 +100,8 @@ class GLDevice:
         for cap, on in ((gl.DEPTH_TEST, ops.depth_test), (gl.STENCIL_TEST, ops.stencil_test),
                         (gl.BLEND, ops.blend), (gl.SCISSOR_TEST, ops.scissor_test),
                         (gl.CULL_FACE, raster.cull_face_enabled),
-                        (gl.POLYGON_OFFSET_FILL, raster.polygon_offset_fill)):
+                        (gl.POLYGON_OFFSET_FILL, raster.polygon_offset_fill),
+                        (gl.MULTISAMPLE, raster.multisample)):
             (g.glEnable if on else g.glDisable)(cap)
         g.glViewport(*raster.viewport)
         g.glDepthRange(*raster.depth_range)
@@ -206,22 +209,35 @@ class GLDevice:
         return self.read_color().astype(np.float32) / 255.0
 
     def read_depth(self) -> np.ndarray:
-        """(H, W) float32 window depth, top row first."""
+        """(H, W) float32 window depth, top row first (of a multisample buffer, the
+        sample glBlitFramebuffer picks)."""
         depth = self.framebuffer.read(calls.DEPTH_COMPONENT, calls.FLOAT, np.float32, 1)
         return _top_first(depth[:, :, 0])
 
     def read_stencil(self) -> np.ndarray:
-        """(H, W) uint8 stencil, top row first."""
+        """(H, W) uint8 stencil, top row first (of a multisample buffer, as read_depth)."""
         stencil = self.framebuffer.read(calls.STENCIL_INDEX, calls.UNSIGNED_BYTE, np.uint8, 1)
         return _top_first(stencil[:, :, 0])
 
+    def read_samples(self, buffer: str) -> np.ndarray:
+        """Every colour sample, (H, W, S, 4), top row first; depth and stencil samples
+        are not read back (NotImplementedError)."""
+        if buffer != "color":
+            raise NotImplementedError(f"buffer: the GL device reads back colour samples "
+                                      f"only, not {buffer!r}")
+        if self.framebuffer.samples == 1:
+            return self.read_color()[:, :, None]
+        return _top_first(self.framebuffer.read_samples())
+
 
 class GLContext(Context):
-    """``Context(width, height, hdr=hdr, device=GLDevice)``: softpipe's GL state machine
-    drawing with OpenGL. ``resident`` is :class:`GLDevice`'s."""
+    """``Context(width, height, hdr=hdr, samples=samples, device=GLDevice)``: softpipe's
+    GL state machine drawing with OpenGL. ``resident`` is :class:`GLDevice`'s."""
 
-    def __init__(self, width: int, height: int, *, hdr: bool = False, resident: bool = False):
-        super().__init__(width, height, hdr=hdr, device=partial(GLDevice, resident=resident))
+    def __init__(self, width: int, height: int, *, hdr: bool = False, samples: int = 1,
+                 resident: bool = False):
+        super().__init__(width, height, hdr=hdr, samples=samples,
+                         device=partial(GLDevice, resident=resident))
 
 
 def _glsl_of(program) -> GLSLProgram:

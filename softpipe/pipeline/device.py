@@ -3,14 +3,15 @@ machine; a device owns a framebuffer and turns the Context's clears, draws and r
 into pixels. :class:`RasterDevice` is softpipe's own (this pipeline, NumPy and Numba);
 :class:`softpipe.gl.GLDevice` draws the same calls with a real OpenGL.
 
-A device is made by ``device(width, height, hdr)`` and has:
+A device is made by ``device(width, height, hdr, samples=S)`` and has:
 
 - ``framebuffer``, ``stage_seconds`` (the last draw's time per stage, may be empty);
 - ``can_trace``: whether it records pixel histories (``Context.trace_pixels``);
 - ``clear(mask, values, state, trace)`` and ``draw(mesh, program, uniforms, textures,
   state, trace, label)``, with the :class:`~softpipe.pipeline.draw.DrawState` of the
   call and the :class:`~softpipe.pipeline.trace.PixelTrace` observing it (or None);
-- ``read_color()``, ``read_color_float()``, ``read_depth()``, ``read_stencil()``, each
+- ``read_color()``, ``read_color_float()`` (the resolve of a multisample buffer),
+  ``read_depth()``, ``read_stencil()`` (sample 0) and ``read_samples(buffer)``, each
   top row first; ``finish()`` (glFinish) and ``release()`` (free what it holds now).
 """
 
@@ -32,8 +33,8 @@ class RasterDevice:
 
     can_trace = True
 
-    def __init__(self, width: int, height: int, hdr: bool = False):
-        self.framebuffer = Framebuffer(width, height, hdr)
+    def __init__(self, width: int, height: int, hdr: bool = False, *, samples: int = 1):
+        self.framebuffer = Framebuffer(width, height, hdr, samples)
         self.stage_seconds: dict[str, float] = {}
 
     def clear(self, mask: int, values: Mapping[str, object], state: DrawState,
@@ -49,31 +50,42 @@ class RasterDevice:
                                       state, trace, label)
 
     def read_color(self) -> np.ndarray:
-        """(H, W, 4) uint8, top row first; HDR values clamped and rounded."""
-        color = self.framebuffer.color
+        """(H, W, 4) uint8, top row first, resolved; HDR values clamped and rounded."""
+        color = self.framebuffer.resolved_color()
         if self.framebuffer.hdr:
             color = to_unorm8(color)
         return np.ascontiguousarray(color[::-1])
 
     def read_color_float(self) -> np.ndarray:
-        """(H, W, 4) float32, top row first: unorm8 values / 255, or the HDR values."""
-        color = self.framebuffer.color
+        """(H, W, 4) float32, top row first, resolved: unorm8 values / 255, or the HDR
+        values."""
+        color = self.framebuffer.resolved_color()
         color = color if self.framebuffer.hdr else color.astype(np.float32) / 255.0
         return np.ascontiguousarray(color[::-1])
 
     def read_depth(self) -> np.ndarray:
-        """(H, W) float32 window depth, top row first (all 1.0 if never allocated)."""
-        fb = self.framebuffer
-        if fb.depth is None:
-            return np.ones((fb.height, fb.width), dtype=np.float32)
-        return np.ascontiguousarray(fb.depth[::-1])
+        """(H, W) float32 window depth, top row first (all 1.0 if never allocated);
+        sample 0 of a multisample buffer."""
+        return self.read_samples("depth")[:, :, 0]
 
     def read_stencil(self) -> np.ndarray:
-        """(H, W) uint8 stencil, top row first (all 0 if never allocated)."""
+        """(H, W) uint8 stencil, top row first (all 0 if never allocated); sample 0 of a
+        multisample buffer."""
+        return self.read_samples("stencil")[:, :, 0]
+
+    def read_samples(self, buffer: str) -> np.ndarray:
+        """Every sample of "color" (H, W, S, 4), "depth" or "stencil" (H, W, S), top row
+        first; depth and stencil as cleared to GL's defaults if never allocated."""
         fb = self.framebuffer
-        if fb.stencil is None:
-            return np.zeros((fb.height, fb.width), dtype=np.uint8)
-        return np.ascontiguousarray(fb.stencil[::-1])
+        if buffer == "color":
+            stored = fb.color
+        elif buffer == "depth":
+            stored = fb.depth if fb.depth is not None else np.ones(fb.buffer_shape(), np.float32)
+        else:
+            stored = fb.stencil if fb.stencil is not None else np.zeros(fb.buffer_shape(), np.uint8)
+        if fb.samples == 1:                     # the sample axis that one sample omits
+            stored = stored[:, :, None]
+        return np.ascontiguousarray(stored[::-1])
 
     def finish(self) -> None:
         """Nothing to wait for: every call has drawn when it returns."""

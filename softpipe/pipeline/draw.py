@@ -33,6 +33,7 @@ from ..validation import finite_scalar
 from .clip import clip_triangles, guard_band
 from .framebuffer import Framebuffer
 from .raster import rasterize
+from .samples import sample_offsets
 from .setup import setup_triangles
 from .trace import PixelTrace
 from .vertex import run_vertex_stage
@@ -115,14 +116,16 @@ def run_draw(framebuffer: Framebuffer, mesh: Mesh, program: Program,
     times["clip"] = time.perf_counter() - start
 
     start = time.perf_counter()
-    setup = setup_triangles(vertices, triangles, state)
+    multisample = state.raster.multisample
+    setup = setup_triangles(vertices, triangles, state,
+                            sample_offsets(framebuffer.samples, multisample))
     times["setup"] = time.perf_counter() - start
 
     start = time.perf_counter()
     if trace is None:
         if len(setup):
             rasterize(framebuffer, setup, state.ops, program.fragment, fragment_uniforms,
-                      fragment_textures)
+                      fragment_textures, multisample=multisample)
     else:
         call = trace.begin_draw(label, state.ops, state.raster, program.fragment.name,
                                 len(mesh.triangles))

@@ -9,6 +9,11 @@ flip once, at the boundary, to give images with the top row first.
 - depth: (H, W) float32 (a floating-point depth buffer, GL_DEPTH_COMPONENT32F);
 - stencil: (H, W) uint8 (GL_STENCIL_INDEX8).
 
+With ``samples`` S > 1 (a multisample framebuffer) each buffer holds S values per pixel,
+on an axis after the pixel's: colour (H, W, S, 4), depth and stencil (H, W, S), so a
+pixel's samples lie together. :meth:`Framebuffer.resolved_color` is GL's resolve, the
+average of a pixel's samples.
+
 Depth and stencil are allocated the first time something uses them (a clear or an
 enabled test), so a scene that never uses the stencil buffer never has one. GL leaves
 the contents of a buffer undefined until it is cleared; softpipe's start as a clear to
@@ -21,21 +26,37 @@ import numpy as np
 
 
 class Framebuffer:
-    def __init__(self, width: int, height: int, hdr: bool = False):
-        self.width, self.height, self.hdr = width, height, hdr
-        self.color = np.zeros((height, width, 4), dtype=np.float32 if hdr else np.uint8)
+    def __init__(self, width: int, height: int, hdr: bool = False, samples: int = 1):
+        self.width, self.height, self.hdr, self.samples = width, height, hdr, samples
+        self.color = np.zeros(self.buffer_shape(4), dtype=np.float32 if hdr else np.uint8)
         self.depth: np.ndarray | None = None
         self.stencil: np.ndarray | None = None
 
+    def buffer_shape(self, *channels: int) -> tuple[int, ...]:
+        """(H, W, channels...) with one sample per pixel, (H, W, S, channels...) with S."""
+        per_sample = (self.samples,) if self.samples > 1 else ()
+        return (self.height, self.width, *per_sample, *channels)
+
     def ensure_depth(self) -> np.ndarray:
         if self.depth is None:
-            self.depth = np.ones((self.height, self.width), dtype=np.float32)
+            self.depth = np.ones(self.buffer_shape(), dtype=np.float32)
         return self.depth
 
     def ensure_stencil(self) -> np.ndarray:
         if self.stencil is None:
-            self.stencil = np.zeros((self.height, self.width), dtype=np.uint8)
+            self.stencil = np.zeros(self.buffer_shape(), dtype=np.uint8)
         return self.stencil
+
+    def resolved_color(self) -> np.ndarray:
+        """(H, W, 4), rows bottom first: the colour buffer itself with one sample, else
+        the resolve of glBlitFramebuffer: each pixel the average of its samples,
+        rounded half to even to 8 bits (float32 for HDR)."""
+        if self.samples == 1:
+            return self.color
+        if self.hdr:
+            return self.color.mean(axis=2, dtype=np.float32)
+        total = self.color.sum(axis=2, dtype=np.uint16)
+        return np.rint(total / np.float32(self.samples)).astype(np.uint8)
 
     def encode_color(self, rgba) -> np.ndarray:
         """A float RGBA as the colour buffer stores it (rounded to unorm8 unless HDR)."""
@@ -48,12 +69,12 @@ class Framebuffer:
         if all(channel_mask):
             # One materialized row broadcast over the rows: NumPy is ~30x slower
             # broadcasting the 4 values over both image axes.
-            row = np.tile(value, (len(range(self.width)[region[1]]), 1))
-            self.color[region] = row
+            row = np.tile(value, self.buffer_shape(1)[1:])
+            self.color[region] = row[region[1]]
             return
         for channel in range(4):
             if channel_mask[channel]:
-                self.color[region[0], region[1], channel] = value[channel]
+                self.color[region[0], region[1], ..., channel] = value[channel]
 
     def clear_depth(self, value: float, region) -> None:
         self.ensure_depth()[region] = np.float32(value)

@@ -55,6 +55,7 @@ from ..compile_cache import SOURCES_HASH, cache_dir, compiled_loops
 from ..programs.program import FragmentProgram
 from ..state import FragmentOps
 from .framebuffer import Framebuffer
+from .samples import sample_offsets
 from .setup import SUBPIXEL, SetupTriangles
 
 TILE_SIZE = 64
@@ -99,16 +100,21 @@ class LoopFeatures:
     color_write: bool
     all_channels: bool
     hdr: bool
+    samples: int = 1
+    multisample: bool = True
 
 
-def loop_features(ops: FragmentOps, hdr: bool) -> LoopFeatures:
+def loop_features(ops: FragmentOps, hdr: bool, samples: int = 1,
+                  multisample: bool = True) -> LoopFeatures:
     """The switches a draw with fragment state ``ops`` needs: a depth write only under the
     depth test (GL writes depth only for fragments that passed it), blending only when a
-    channel can be written."""
+    channel can be written; ``samples`` per pixel and, with more than one, whether
+    GL_MULTISAMPLE is on (one sample ignores it, as GL does)."""
     color_write = any(ops.color_mask)
     return LoopFeatures(depth_test=ops.depth_test, depth_write=ops.depth_mask and ops.depth_test,
                         stencil_test=ops.stencil_test, blend=ops.blend and color_write,
-                        color_write=color_write, all_channels=all(ops.color_mask), hdr=hdr)
+                        color_write=color_write, all_channels=all(ops.color_mask), hdr=hdr,
+                        samples=samples, multisample=multisample or samples == 1)
 
 
 def pack_ops(ops: FragmentOps) -> np.ndarray:
@@ -133,6 +139,7 @@ from softpipe.textures.borrowed import borrowed_sampler
 STEP = {step}
 HALF = {half}
 COLOR_MASK = {color_mask}
+{sample_positions}
 
 
 @njit(parallel=True, cache={cache}, fastmath={{"contract"}}, error_model="numpy")
@@ -152,6 +159,7 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
         ty1 = min(ty0 + tile_size, height) - 1
         src = np.zeros(4)
         dst = np.zeros(4)
+        {sample_arrays}
         for k in range(tile_start[tile], tile_start[tile + 1]):
             t = tile_tris[k]
             x0 = max(bbox[t, 0], tx0)
@@ -173,67 +181,155 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
             iw0, iw1, iw2 = inv_w[k0], inv_w[k1], inv_w[k2]
             {hoist}
             s0, s1, s2 = a0 * STEP, a1 * STEP, a2 * STEP
-            for y in range(y0, y1 + 1):
-                py = y * STEP + HALF
-                px = x0 * STEP + HALF
-                e0 = a0 * px + b0 * py + c0
-                e1 = a1 * px + b1 * py + c1
-                e2 = a2 * px + b2 * py + c2
-                # The covered span of this row: e_k + s_k (x - x0) >= g_k for each edge.
-                xs, xe = x0, x1
-                xs, xe = span(e0, s0, g0, x0, xs, xe)
-                xs, xe = span(e1, s1, g1, x0, xs, xe)
-                xs, xe = span(e2, s2, g2, x0, xs, xe)
-                dy = y + 0.5 - oy
-                dx = xs + 0.5 - ox
-                w1 = b1x * dx + b1y * dy
-                w2 = b2x * dx + b2y * dy
-                for x in range(xs, xe + 1):
-                    w0 = 1.0 - w1 - w2
-                    zs = np.float32(min(max(z0 + w1 * (z1 - z0) + w2 * (z2 - z0), 0.0), 1.0))
-                    {trace_before}
-                    passed = True
-                    s = np.uint8(0)
-                    if STENCIL_TEST:
-                        s = stencil[y, x]
-                        if not compare(stencil_func, stencil_ref & stencil_value_mask,
-                                       s & stencil_value_mask):
-                            stencil[y, x] = stencil_apply(stencil_fail, s, stencil_ref,
-                                                          stencil_write_mask)
-                            passed = False
-                    if passed and DEPTH_TEST:
-                        passed = compare(depth_func, zs, depth[y, x])
-                        if passed and DEPTH_WRITE:
-                            depth[y, x] = zs
-                        if STENCIL_TEST:
-                            op = stencil_depth_pass if passed else stencil_depth_fail
-                            stencil[y, x] = stencil_apply(op, s, stencil_ref, stencil_write_mask)
-                    elif passed and STENCIL_TEST:
-                        stencil[y, x] = stencil_apply(stencil_depth_pass, s, stencil_ref,
-                                                      stencil_write_mask)
-                    if passed and COLOR_WRITE:
-                        {shade}
-                        if BLEND and not HDR:        # GL blends the clamped source
-                            for c in range(4):
-                                src[c] = min(max(src[c], 0.0), 1.0)
-                        if BLEND:
-                            for c in range(4):
-                                dst[c] = color[y, x, c] if HDR else color[y, x, c] / 255.0
-                            blend(src, dst, blend_src_rgb, blend_dst_rgb, blend_src_alpha,
-                                  blend_dst_alpha, blend_color, not HDR)
-                        for c in range(4):
-                            if ALL_CHANNELS or ops[COLOR_MASK + c]:
-                                if HDR:
-                                    color[y, x, c] = src[c]
-                                else:
-                                    color[y, x, c] = to_unorm8(src[c])
-                    {trace_after}
-                    w1 += b1x
-                    w2 += b2x
+            {rows}
 """
-"""The fragment loop. Each ``{name}`` alone on a line is filled by :func:`fill` with code
-indented to the placeholder's column (an empty piece removes the line); the others are
-filled by ``str.format``."""
+"""The fragment loop, to the rows of one triangle in one tile (:data:`PIXEL_ROWS`, or
+:data:`SAMPLE_ROWS` for a multisample framebuffer). Each ``{name}`` alone on a line is
+filled by :func:`fill` with code indented to the placeholder's column (an empty piece
+removes the line); the others are filled by ``str.format``."""
+
+PIXEL_ROWS = """\
+for y in range(y0, y1 + 1):
+    py = y * STEP + HALF
+    px = x0 * STEP + HALF
+    e0 = a0 * px + b0 * py + c0
+    e1 = a1 * px + b1 * py + c1
+    e2 = a2 * px + b2 * py + c2
+    # The covered span of this row: e_k + s_k (x - x0) >= g_k for each edge.
+    xs, xe = x0, x1
+    xs, xe = span(e0, s0, g0, x0, xs, xe)
+    xs, xe = span(e1, s1, g1, x0, xs, xe)
+    xs, xe = span(e2, s2, g2, x0, xs, xe)
+    dy = y + 0.5 - oy
+    dx = xs + 0.5 - ox
+    w1 = b1x * dx + b1y * dy
+    w2 = b2x * dx + b2y * dy
+    for x in range(xs, xe + 1):
+        w0 = 1.0 - w1 - w2
+        zs = np.float32(min(max(z0 + w1 * (z1 - z0) + w2 * (z2 - z0), 0.0), 1.0))
+        {trace_before}
+        {tests}
+        if passed and COLOR_WRITE:
+            {shade}
+            {clamp}
+            {write}
+        {trace_after}
+        w1 += b1x
+        w2 += b2x
+"""
+"""One sample per pixel, at its centre: per row the exactly covered span, per pixel the
+tests, the program and the write."""
+
+SAMPLE_ROWS = """\
+zx = b1x * (z1 - z0) + b2x * (z2 - z0)
+zy = b1y * (z1 - z0) + b2y * (z2 - z0)
+for y in range(y0, y1 + 1):
+    # Each sample's covered span of this row, and the span of their union.
+    xs, xe = x1 + 1, x0 - 1
+    for m in range(SAMPLES):
+        py = y * STEP + SAMPLE_Y[m]
+        px = x0 * STEP + SAMPLE_X[m]
+        lo, hi = x0, x1
+        lo, hi = span(a0 * px + b0 * py + c0, s0, g0, x0, lo, hi)
+        lo, hi = span(a1 * px + b1 * py + c1, s1, g1, x0, lo, hi)
+        lo, hi = span(a2 * px + b2 * py + c2, s2, g2, x0, lo, hi)
+        span_lo[m], span_hi[m] = lo, hi
+        if lo <= hi:
+            xs, xe = min(xs, lo), max(xe, hi)
+    dy = y + 0.5 - oy
+    dx = xs + 0.5 - ox
+    u1 = b1x * dx + b1y * dy
+    u2 = b2x * dx + b2y * dy
+    for x in range(xs, xe + 1):
+        zc = z0 + u1 * (z1 - z0) + u2 * (z2 - z0)
+        passed_mask = 0
+        for m in range(SAMPLES):
+            if span_lo[m] <= x <= span_hi[m]:
+                zs = np.float32(min(max(zc + zx * OFFSET_X[m] + zy * OFFSET_Y[m], 0.0), 1.0))
+                {tests}
+                if passed:
+                    passed_mask |= 1 << m
+        if passed_mask != 0 and COLOR_WRITE:
+            # shaded once, at the pixel centre (beyond the horizon of 1/w: at a sample)
+            w1, w2 = u1, u2
+            if (1.0 - w1 - w2) * iw0 + w1 * iw1 + w2 * iw2 <= 0.0:
+                m = 0
+                while not (passed_mask >> m) & 1:
+                    m += 1
+                w1 += b1x * OFFSET_X[m] + b1y * OFFSET_Y[m]
+                w2 += b2x * OFFSET_X[m] + b2y * OFFSET_Y[m]
+            w0 = 1.0 - w1 - w2
+            {shade}
+            {clamp}
+            for c in range(4):
+                fragment[c] = src[c]
+            for m in range(SAMPLES):
+                if (passed_mask >> m) & 1:
+                    for c in range(4):
+                        src[c] = fragment[c]
+                    {write}
+        u1 += b1x
+        u2 += b2x
+"""
+"""S samples per pixel (GL's multisample rasterization): per row each sample's covered
+span, per pixel the samples' coverage, per covered sample its depth (the plane at the
+sample) and the tests, then for a pixel with a sample that passed the program once at the
+centre and the write of every such sample. The pixel centre can lie outside the triangle
+(the varyings are extrapolated there, as on GPUs); where it lies beyond the line 1/w = 0
+the perspective weights would not exist, so the first covered sample is shaded instead.
+The stencil and depth tests per sample keep a stencil-clipped reflection exactly to the
+floor's samples."""
+
+SAMPLE_ARRAYS = """\
+fragment = np.zeros(4)
+span_lo = np.empty(SAMPLES, dtype=np.int64)
+span_hi = np.empty(SAMPLES, dtype=np.int64)
+"""
+
+FRAGMENT_TESTS = """\
+passed = True
+s = np.uint8(0)
+if STENCIL_TEST:
+    s = stencil[{at}]
+    if not compare(stencil_func, stencil_ref & stencil_value_mask,
+                   s & stencil_value_mask):
+        stencil[{at}] = stencil_apply(stencil_fail, s, stencil_ref,
+                                      stencil_write_mask)
+        passed = False
+if passed and DEPTH_TEST:
+    passed = compare(depth_func, zs, depth[{at}])
+    if passed and DEPTH_WRITE:
+        depth[{at}] = zs
+    if STENCIL_TEST:
+        op = stencil_depth_pass if passed else stencil_depth_fail
+        stencil[{at}] = stencil_apply(op, s, stencil_ref, stencil_write_mask)
+elif passed and STENCIL_TEST:
+    stencil[{at}] = stencil_apply(stencil_depth_pass, s, stencil_ref,
+                                  stencil_write_mask)
+"""
+"""Stencil test, depth test, stencil update and depth write of one pixel or sample
+``{at}`` with window depth ``zs``; sets ``passed``."""
+
+CLAMP = """\
+if BLEND and not HDR:        # GL blends the clamped source
+    for c in range(4):
+        src[c] = min(max(src[c], 0.0), 1.0)
+"""
+
+COLOR_WRITE = """\
+if BLEND:
+    for c in range(4):
+        dst[c] = color[{at}, c] if HDR else color[{at}, c] / 255.0
+    blend(src, dst, blend_src_rgb, blend_dst_rgb, blend_src_alpha,
+          blend_dst_alpha, blend_color, not HDR)
+for c in range(4):
+    if ALL_CHANNELS or ops[COLOR_MASK + c]:
+        if HDR:
+            color[{at}, c] = src[c]
+        else:
+            color[{at}, c] = to_unorm8(src[c])
+"""
+"""Blending with the stored colour of pixel or sample ``{at}`` and the masked write."""
 
 SHADE = """\
 q0 = w0 * iw0
@@ -335,15 +431,17 @@ def fragment_loop(program: FragmentProgram, features: LoopFeatures, trace: bool 
 
 def rasterize(framebuffer: Framebuffer, setup: SetupTriangles, ops: FragmentOps,
               program: FragmentProgram, uniforms: tuple, textures: tuple,
-              trace: tuple = ()) -> None:
+              trace: tuple = (), multisample: bool = True) -> None:
     """Run the fragment loop over the set-up triangles into ``framebuffer``: bin them into
     :data:`TILE_SIZE` tiles, pack the fragment state, call the loop. ``trace``, the arrays
-    of :meth:`softpipe.pipeline.trace.PixelTrace.loop_arrays`, selects its traced variant.
-    Only the buffers the enabled tests use are allocated."""
+    of :meth:`softpipe.pipeline.trace.PixelTrace.loop_arrays`, selects its traced variant
+    (one sample per pixel only); ``multisample`` is GL_MULTISAMPLE, which a framebuffer
+    of one sample ignores. Only the buffers the enabled tests use are allocated."""
     fb = framebuffer
-    depth = fb.ensure_depth() if ops.depth_test else _NO_DEPTH
-    stencil = fb.ensure_stencil() if ops.stencil_test else _NO_STENCIL
-    loop = fragment_loop(program, loop_features(ops, fb.hdr), trace=bool(trace))
+    depth = fb.ensure_depth() if ops.depth_test else _NO_DEPTH[fb.samples > 1]
+    stencil = fb.ensure_stencil() if ops.stencil_test else _NO_STENCIL[fb.samples > 1]
+    features = loop_features(ops, fb.hdr, fb.samples, multisample)
+    loop = fragment_loop(program, features, trace=bool(trace))
     tiles_x = -(-fb.width // TILE_SIZE)
     tiles_y = -(-fb.height // TILE_SIZE)
     tile_start, tile_tris = bin_triangles(setup.bbox, TILE_SIZE, tiles_x, tiles_y)
@@ -353,9 +451,10 @@ def rasterize(framebuffer: Framebuffer, setup: SetupTriangles, ops: FragmentOps,
          np.array(ops.blend_color, dtype=np.float64), uniforms, textures, *trace)
 
 
-_NO_DEPTH = np.ones((1, 1), dtype=np.float32)
-_NO_STENCIL = np.zeros((1, 1), dtype=np.uint8)
-"""Stand-ins the loop receives for buffers that do not exist; it never touches them."""
+_NO_DEPTH = (np.ones((1, 1), dtype=np.float32), np.ones((1, 1, 1), dtype=np.float32))
+_NO_STENCIL = (np.zeros((1, 1), dtype=np.uint8), np.zeros((1, 1, 1), dtype=np.uint8))
+"""Stand-ins the loop receives for buffers that do not exist, with one sample per pixel
+and with several; it never touches them."""
 
 
 def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
@@ -410,16 +509,26 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
     # Numba's prange cannot receive a tuple of (heterogeneous) tuples
     args += [f"texture_{i}" for i in range(len(program.textures))]
     switches = {name.upper(): on for name, on in asdict(features).items()}
-    enabled = [name for name, on in asdict(features).items() if on] + ["trace"] * trace
+    enabled = [name for name, on in asdict(features).items()
+               if on is True and name != "multisample"] + ["trace"] * trace
+    if features.samples > 1:
+        enabled.append(f"{features.samples} samples"
+                       + ("" if features.multisample else " at the centre"))
     shade = fill(SHADE, interpolate=_literal("\n".join(lines))).format(
         program_args=", ".join(args))
     traced = {"trace_before": TRACE_BEFORE.format(**_TRACE_FIELD),
               "trace_after": fill(TRACE_AFTER, shade=_literal(shade)).format(**_TRACE_FIELD),
               "shade": shade + TRACE_PROGRAM.format(**_TRACE_FIELD)} if trace else {
               "trace_before": "", "trace_after": "", "shade": shade}
+    multisampled = features.samples > 1
+    at = "y, x, m" if multisampled else "y, x"
+    rows = fill(SAMPLE_ROWS if multisampled else PIXEL_ROWS, **traced, clamp=CLAMP,
+                tests=FRAGMENT_TESTS.format(at=at), write=COLOR_WRITE.format(at=at))
     code = {"unpack_textures": "\n".join(f"texture_{i} = borrowed_sampler(textures[{i}])"
                                          for i in range(len(program.textures))),
-            "hoist": "\n".join(hoist), **traced}
+            "hoist": "\n".join(hoist), "rows": rows,
+            "sample_positions": _sample_constants(features) if multisampled else "",
+            "sample_arrays": SAMPLE_ARRAYS if multisampled else ""}
     source = fill(LOOP_TEMPLATE, **{name: _literal(piece) for name, piece in code.items()})
     for index, name in enumerate(OPS_LAYOUT):
         source = re.sub(rf"\b{name}\b", f"ops[{index}]", source)
@@ -431,6 +540,15 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
         color_mask=OPS_LAYOUT.index("color_mask_r"),
         step=SUBPIXEL, half=SUBPIXEL // 2, cache=importable,
         trace_parameters=TRACE_PARAMETERS if trace else "")
+
+
+def _sample_constants(features: LoopFeatures) -> str:
+    """The multisample loop's sample positions: in 1/256 pixel for the edge tests and as
+    offsets from the pixel centre in pixels for the depth plane."""
+    xs, ys = sample_offsets(features.samples, features.multisample)
+    return "\n".join([f"SAMPLE_X = {xs}", f"SAMPLE_Y = {ys}",
+                      f"OFFSET_X = {tuple((x - SUBPIXEL // 2) / SUBPIXEL for x in xs)}",
+                      f"OFFSET_Y = {tuple((y - SUBPIXEL // 2) / SUBPIXEL for y in ys)}"])
 
 
 def _literal(code: str) -> str:

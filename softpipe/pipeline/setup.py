@@ -11,7 +11,8 @@ iteration (as a GPU's setup unit works).
    the vertices ordered counter-clockwise so E_k >= 0 inside. A pixel centre exactly on
    an edge belongs to the triangle only if the edge is a *left* or a *bottom* edge
    (:data:`TIE_RULE`), so two triangles sharing the edge produce it exactly once.
-5. Pixel bounding boxes cut to the viewport, the framebuffer and the scissor box;
+5. Pixel bounding boxes (of the pixels whose centres, or with multisampling whose
+   samples, lie in the corners' box) cut to the viewport, the framebuffer and the scissor box;
    the barycentric planes (from the unsnapped corners), polygon offset, and 1/w and the
    varyings per corner for perspective-correct interpolation.
 
@@ -45,6 +46,9 @@ TIE_RULE = "bottom-left"
 interior above. GL only requires some such rule; this is what Mesa's llvmpipe does for
 a framebuffer object, measured (tests/gl/test_coverage_vs_gl.py). It is D3D's "top-left"
 rule seen in a y-down image, i.e. with the rows of ``read_pixels``."""
+
+PIXEL_CENTRE = ((SUBPIXEL // 2,), (SUBPIXEL // 2,))
+"""The x and y offsets (1/256 pixel) of the one sample of a pixel without multisampling."""
 
 MAX_VERTICES = 2**31 - 1
 """Most vertices one draw may have after clipping: the corners are stored as int32 (an
@@ -83,8 +87,9 @@ class SetupTriangles:
         return len(self.bbox)
 
 
-def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
-                    state: DrawState) -> SetupTriangles:
+def setup_triangles(vertices: np.ndarray, triangles: np.ndarray, state: DrawState,
+                    samples: tuple[tuple[int, ...], tuple[int, ...]] = PIXEL_CENTRE
+                    ) -> SetupTriangles:
     """Window-space setup of clipped triangles (see the module docstring for the steps).
 
     Parameters
@@ -95,9 +100,13 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
         Vertex indices of the clipped triangles.
     state : DrawState
         The draw's viewport, depth range, culling, polygon offset and write bounds.
+    samples : (x offsets, y offsets)
+        Where a pixel's samples lie, in 1/256 pixel (:func:`softpipe.pipeline.samples.
+        sample_offsets`); the default is one sample at the centre.
 
     Window coordinates, depth and 1/w are computed once per vertex; per-triangle arrays
-    are built only for the triangles that survive culling and have a pixel centre. The
+    are built only for the triangles that survive culling and have a sample inside
+    their box. The
     arrays are allocated here and filled by the Numba loops (so that NumPy, and a memory
     trace, sees every one of them).
     """
@@ -110,8 +119,9 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
     _window_coordinates(vertices, raster.viewport, raster.depth_range,
                         inv_w, wx, wy, fx, fy, depth)
     keep = np.empty(len(triangles), dtype=bool)
+    extent = (min(samples[0]), max(samples[0]), min(samples[1]), max(samples[1]))
     _survivors(fx, fy, triangles, raster.front_face == gl.CCW, *_kept_sides(raster),
-               state.bounds, keep)
+               state.bounds, extent, keep)
     kept = np.flatnonzero(keep)
     count = len(kept)
     corners = np.empty((count, 3), dtype=np.int32)
@@ -119,7 +129,7 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray,
     bias = np.empty((count, 3), dtype=np.int8)
     bbox = np.empty((count, 4), dtype=np.int32)
     plane = np.empty((count, 6))
-    _kept_triangles(fx, fy, wx, wy, triangles, kept, state.bounds,
+    _kept_triangles(fx, fy, wx, wy, triangles, kept, state.bounds, extent,
                     corners, edges, bias, bbox, plane)
     if raster.polygon_offset_fill:
         offset = polygon_offset(plane, depth[corners], raster.polygon_offset_factor,
@@ -167,28 +177,31 @@ def snapped_area(fx, fy, k0, k1, k2):
 
 
 @njit(cache=True, error_model="numpy")
-def pixel_box(fx, fy, k0, k1, k2, bounds):
-    """(x0, y0, x1, y1), inclusive: the pixels whose centres (i + 1/2, j + 1/2) lie in
-    the snapped corners' bounding box, cut to ``bounds`` (x1, y1 exclusive there); empty
-    (x0 > x1 or y0 > y1) when none does."""
-    half = SUBPIXEL // 2
+def pixel_box(fx, fy, k0, k1, k2, bounds, extent):
+    """(x0, y0, x1, y1), inclusive: the pixels with a sample in the snapped corners'
+    bounding box, cut to ``bounds`` (x1, y1 exclusive there); empty (x0 > x1 or y0 > y1)
+    when none has. ``extent`` = (lo_x, hi_x, lo_y, hi_y) bounds the samples' offsets in a
+    pixel (1/256 px; 128 for all four with one sample, the centre): pixel i has a sample
+    in [min, max] when i * 256 + hi >= min and i * 256 + lo <= max."""
+    lo_x, hi_x, lo_y, hi_y = extent
     bx0, by0, bx1, by1 = bounds
-    x0 = max(-((half - min(fx[k0], fx[k1], fx[k2])) // SUBPIXEL), bx0)
-    y0 = max(-((half - min(fy[k0], fy[k1], fy[k2])) // SUBPIXEL), by0)
-    x1 = min((max(fx[k0], fx[k1], fx[k2]) - half) // SUBPIXEL, bx1 - 1)
-    y1 = min((max(fy[k0], fy[k1], fy[k2]) - half) // SUBPIXEL, by1 - 1)
+    x0 = max(-((hi_x - min(fx[k0], fx[k1], fx[k2])) // SUBPIXEL), bx0)
+    y0 = max(-((hi_y - min(fy[k0], fy[k1], fy[k2])) // SUBPIXEL), by0)
+    x1 = min((max(fx[k0], fx[k1], fx[k2]) - lo_x) // SUBPIXEL, bx1 - 1)
+    y1 = min((max(fy[k0], fy[k1], fy[k2]) - lo_y) // SUBPIXEL, by1 - 1)
     return x0, y0, x1, y1
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _survivors(fx, fy, triangles, ccw_is_front, keep_front, keep_back, bounds, keep):
-    """Per triangle, into the (T,) bool ``keep``: does it survive culling and hold a
-    pixel centre inside ``bounds``?"""
+def _survivors(fx, fy, triangles, ccw_is_front, keep_front, keep_back, bounds, extent,
+               keep):
+    """Per triangle, into the (T,) bool ``keep``: does it survive culling and have a
+    sample (``extent``, see :func:`pixel_box`) inside ``bounds`` in its box?"""
     for t in prange(triangles.shape[0]):
         k0, k1, k2 = triangles[t, 0], triangles[t, 1], triangles[t, 2]
         area = snapped_area(fx, fy, k0, k1, k2)
         front = area > 0 if ccw_is_front else area < 0
-        x0, y0, x1, y1 = pixel_box(fx, fy, k0, k1, k2, bounds)
+        x0, y0, x1, y1 = pixel_box(fx, fy, k0, k1, k2, bounds, extent)
         keep[t] = (area != 0 and (keep_front if front else keep_back)
                    and x0 <= x1 and y0 <= y1)
 
@@ -230,8 +243,8 @@ def interpolation_plane(wx0, wy0, wx1, wy1, wx2, wy2, cx, cy, area):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _kept_triangles(fx, fy, wx, wy, triangles, kept, bounds, corners, edges, bias, bbox,
-                    plane):
+def _kept_triangles(fx, fy, wx, wy, triangles, kept, bounds, extent, corners, edges, bias,
+                    bbox, plane):
     """The loop's arrays (:class:`SetupTriangles`) of the ``kept`` triangles, into those
     given (area and box computed again from the snapped corners, cheaper than keeping
     them for every triangle): corners in counter-clockwise order (corners 1 and 2 of a clockwise one
@@ -245,7 +258,8 @@ def _kept_triangles(fx, fy, wx, wy, triangles, kept, bounds, corners, edges, bia
             k1, k2 = k2, k1
             area = -area
         corners[i, 0], corners[i, 1], corners[i, 2] = k0, k1, k2
-        bbox[i, 0], bbox[i, 1], bbox[i, 2], bbox[i, 3] = pixel_box(fx, fy, k0, k1, k2, bounds)
+        bbox[i, 0], bbox[i, 1], bbox[i, 2], bbox[i, 3] = pixel_box(fx, fy, k0, k1, k2, bounds,
+                                                                      extent)
         cx = (fx[k0], fx[k1], fx[k2])
         cy = (fy[k0], fy[k1], fy[k2])
         for k, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):

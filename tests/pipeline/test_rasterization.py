@@ -1,4 +1,5 @@
-"""Rasterization rules: watertightness, perspective-correct interpolation, clipping.
+"""Rasterization rules: watertightness (per sample, also with multisampling),
+perspective-correct interpolation, clipping.
 
 References are independent of the rasterizer: parity of ray crossings for closed
 meshes, ray-plane intersection for interpolation.
@@ -9,12 +10,13 @@ import pytest
 import trimesh
 
 import softpipe as sp
+from softpipe.pipeline.samples import SAMPLE_POSITIONS
 from tests.conftest import set_camera, unproject
 
 
-def counting_context(size=(256, 256)):
-    """A context that counts, in the stencil buffer, the fragments each pixel gets."""
-    ctx = sp.Context(*size)
+def counting_context(size=(256, 256), samples=1):
+    """A context that counts, in the stencil buffer, the fragments each sample gets."""
+    ctx = sp.Context(*size, samples=samples)
     ctx.clear_stencil(0)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.STENCIL_BUFFER_BIT)
     ctx.enable(sp.STENCIL_TEST)
@@ -28,9 +30,18 @@ def look(ctx, eye, fovy=40.0):
     set_camera(ctx, eye, fovy, near=0.1, far=100.0)
 
 
-def pixel_rays(ctx):
-    """Eye-space directions through every pixel centre, (H, W, 3), rows top first."""
-    return unproject(ctx.get_matrix(sp.PROJECTION), ctx.width, ctx.height)[::-1]
+def sample_rays(ctx):
+    """Eye-space directions through every sample, (H, W, S, 3), rows top first: pixel
+    (i, j)'s sample k at window (i + x_k, j + y_k) (the positions' table, read here in
+    plain NumPy)."""
+    w, h = ctx.width, ctx.height
+    rays = []
+    for x, y in SAMPLE_POSITIONS[ctx.samples]:
+        px, py = np.meshgrid((np.arange(w) + x) / w * 2 - 1, (np.arange(h) + y) / h * 2 - 1)
+        ndc = np.stack([px, py, np.ones_like(px), np.ones_like(px)], axis=-1)
+        points = ndc @ np.linalg.inv(ctx.get_matrix(sp.PROJECTION)).T
+        rays.append(points[..., :3] / points[..., 3:])
+    return np.stack(rays, axis=2)[::-1]
 
 
 def receding_plane(size: int, far_w: float) -> tuple[np.ndarray, np.ndarray]:
@@ -45,18 +56,19 @@ def receding_plane(size: int, far_w: float) -> tuple[np.ndarray, np.ndarray]:
     return clip, uv
 
 
-def test_closed_icosphere_is_watertight():
+@pytest.mark.parametrize("samples", [1, 4, 16])
+def test_closed_icosphere_is_watertight(samples):
     sphere = trimesh.creation.icosphere(subdivisions=6)       # 81,920 triangles
     assert len(sphere.faces) >= 80_000
-    ctx = counting_context()
+    ctx = counting_context(samples=samples)
     look(ctx, (0.3, 0.2, 3.0))
     ctx.draw(sphere)
-    stencil = ctx.read_stencil()
+    stencil = ctx.read_samples("stencil")
     # Every ray through a closed convex surface crosses it 0 or 2 times: a crack gives 1,
-    # a doubly-owned edge or vertex gives 3.
+    # a doubly-owned edge or vertex gives 3. With multisampling, at every sample.
     assert set(np.unique(stencil)) == {0, 2}
     # And the 2s are where the sphere is, up to the polygonal silhouette.
-    rays = pixel_rays(ctx)
+    rays = sample_rays(ctx)
     eye_centre = (ctx.get_matrix(sp.MODELVIEW) @ [0, 0, 0, 1])[:3]
     unit = rays / np.linalg.norm(rays, axis=-1, keepdims=True)
     distance = np.linalg.norm(np.cross(unit, eye_centre), axis=-1)  # ray to centre
@@ -64,7 +76,8 @@ def test_closed_icosphere_is_watertight():
     assert np.all(stencil[distance > 1.0001] == 0)
 
 
-def test_tessellated_plane_covers_every_pixel_once():
+@pytest.mark.parametrize("samples", [1, 4, 8, 16])
+def test_tessellated_plane_covers_every_sample_once(samples):
     n = 256
     rng = np.random.default_rng(7)
     u, v = np.meshgrid(np.linspace(-2, 2, n + 1), np.linspace(-2, 2, n + 1))
@@ -75,15 +88,39 @@ def test_tessellated_plane_covers_every_pixel_once():
     i = np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]
     quads = np.stack([i, i + 1, i + n + 2, i + n + 1], axis=-1).reshape(-1, 4)
     triangles = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
-    ctx = counting_context()
+    ctx = counting_context(samples=samples)
     look(ctx, (0.3, -0.4, 1.0), fovy=60.0)
     ctx.rotate(17.0, 0, 0, 1)
     ctx.draw(sp.Mesh(positions, triangles))
-    stencil = ctx.read_stencil()
+    stencil = ctx.read_samples("stencil")
     assert len(triangles) == 2 * 256 * 256
     assert stencil.max() == 1
-    # The plane fills the view entirely at this camera: every pixel exactly once.
+    # The plane fills the view entirely at this camera: every sample exactly once.
     assert np.all(stencil == 1)
+
+
+@pytest.mark.parametrize("samples", [1, 4, 8, 16])
+def test_edges_through_samples_are_owned_once(samples):
+    """A 64 x 64 window tiled by a grid of 16 x 16 jittered quads whose corners lie on the
+    1/16-pixel grid, where all sample positions lie: many edges pass exactly through
+    samples, and the tie rule still gives each sample to exactly one triangle."""
+    size, n = 64, 16
+    rng = np.random.default_rng(3)
+    u = np.linspace(0, size, n + 1)
+    x, y = np.meshgrid(u, u)
+    jitter = rng.integers(-12, 13, size=(2, n + 1, n + 1)) / 16.0
+    jitter[0][:, [0, -1]] = 0
+    jitter[1][[0, -1], :] = 0
+    window = np.stack([x + jitter[0], y + jitter[1]], axis=-1).reshape(-1, 2)
+    positions = np.column_stack([window / (size / 2) - 1, np.zeros(len(window))])
+    i = np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]
+    quads = np.stack([i, i + 1, i + n + 2, i + n + 1], axis=-1).reshape(-1, 4)
+    split = rng.integers(0, 2, len(quads)).astype(bool)        # both diagonals
+    triangles = np.concatenate([quads[~split][:, [0, 1, 2]], quads[~split][:, [0, 2, 3]],
+                                quads[split][:, [0, 1, 3]], quads[split][:, [1, 2, 3]]])
+    ctx = counting_context((size, size), samples)
+    ctx.draw(sp.Mesh(positions, triangles))
+    assert np.all(ctx.read_samples("stencil") == 1)
 
 
 @sp.fragment_program(varyings={"uv": 2})

@@ -74,9 +74,10 @@ TECHNIQUES: dict[str, Technique] = {t.name: t for t in (
     Technique("envmap-resolution", "Environment-map resolution", "1b",
               "the mirror sphere, R per fragment, cube maps 32 ... 1024 (LINEAR, seamless)",
               "as reflection-vectors", make_envmap_resolution),
-    Technique("supersampling", "Supersampling 1x / 4x / 16x", "1b",
+    Technique("supersampling", "Supersampling and multisampling, 1x to 16x", "1b",
               "the mirror sphere, R per fragment, cube map 512, rendered at k times the "
-              "size and box-filtered down (each frame includes the filter)",
+              "size and box-filtered down (each frame includes the filter), or into a "
+              "multisample framebuffer of 4, 8 or 16 samples (the read-back resolves)",
               "as reflection-vectors, but scored on every pixel the sphere touches",
               make_supersampling),
     Technique("sampling", "Texture filtering: NEAREST / LINEAR / mipmapped", "textures.md",

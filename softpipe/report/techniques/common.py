@@ -119,11 +119,13 @@ def _sphere_mesh(rings: int) -> sp.Mesh:
     return uv_sphere(1.0, rings, 2 * rings)
 
 
-def sphere_run(size, program, textures, uniforms, rings=48, k=1) -> Callable[[], list[Image]]:
-    """A frame of the unit sphere drawn with ``program`` at ``k`` x the size, box-filtered."""
+def sphere_run(size, program, textures, uniforms, rings=48, k=1,
+               samples=1) -> Callable[[], list[Image]]:
+    """A frame of the unit sphere drawn with ``program`` at ``k`` x the size, box-filtered,
+    into a framebuffer of ``samples`` samples per pixel (resolved by the read-back)."""
     camera = sphere_camera(size)
     mesh = _sphere_mesh(rings)
-    ctx = sp.Context(size[0] * k, size[1] * k)
+    ctx = sp.Context(size[0] * k, size[1] * k, samples=samples)
     ctx.enable(sp.DEPTH_TEST)
     ctx.enable(sp.CULL_FACE)
     camera_state(ctx, camera, 0.5, 10.0)

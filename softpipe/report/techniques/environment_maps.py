@@ -47,11 +47,11 @@ def sphere_map(size: int, camera: ref.Camera) -> Texture2D:
 
 
 def _reflection(size, environment="cube", texture=None, per_fragment=True, rings=48, k=1,
-                vertex_indices=False):
+                vertex_indices=False, samples=1):
     program = reflection_program(environment, per_fragment=per_fragment,
                                  vertex_indices=vertex_indices)
     textures = {"decalMap": white_texture(), "environmentMap": texture or cube_map(512)}
-    return sphere_run(size, program, textures, {"reflectivity": 1.0}, rings, k)
+    return sphere_run(size, program, textures, {"reflectivity": 1.0}, rings, k, samples)
 
 
 @lru_cache(maxsize=8)
@@ -116,6 +116,13 @@ def make_envmap_resolution(size) -> Setup:
 
 
 def make_supersampling(size) -> Setup:
-    variants = [Variant(f"{k * k}x ({k * size[0]} x {k * size[1]}, box filter)",
-                        _reflection(size, k=k)) for k in (1, 2, 4)]
+    """Supersampling (k x k the pixels, box-filtered: the program runs k^2 times per
+    pixel) beside multisampling (GL_MULTISAMPLE: coverage and depth per sample, the
+    program once per pixel and triangle, the resolve averages)."""
+    variants = [Variant(f"{k * k}x supersampled ({k * size[0]} x {k * size[1]}, box filter)"
+                        if k > 1 else "1 sample per pixel", _reflection(size, k=k))
+                for k in (1, 2, 4)]
+    variants += [Variant(f"{n}x multisampled", _reflection(size, samples=n),
+                         "shaded once per pixel: the silhouette is smoothed, not the texture")
+                 for n in (4, 8, 16)]
     return _mirror_setup(size, variants, edges=True)

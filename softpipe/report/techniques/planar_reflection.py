@@ -67,8 +67,8 @@ def _mirror_without_stencil(ctx: sp.Context) -> None:
 
 
 def make_planar_mirror(size) -> Setup:
-    def run_with(draw, k=1):
-        ctx = sp.Context(size[0] * k, size[1] * k)
+    def run_with(draw, k=1, samples=1):
+        ctx = sp.Context(size[0] * k, size[1] * k, samples=samples)
 
         def run():
             mirror.set_up_view(ctx)
@@ -84,6 +84,8 @@ def make_planar_mirror(size) -> Setup:
         Variant("no stencil test", run_with(_mirror_without_stencil),
                 "the reflection shows outside the floor"),
         Variant("listing, 4x supersampled", run_with(mirror.mirror, k=2)),
+        Variant("listing, 4x multisampled", run_with(mirror.mirror, samples=4),
+                "stencil per sample: the reflection ends on the floor's samples"),
     ]
     reference = mirror_reference(size)
     return Setup([reference], np.ones(reference.shape[:2], bool), variants)
