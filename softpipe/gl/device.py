@@ -54,8 +54,8 @@ class GLDevice:
 
     The framebuffer is GL_RGBA8 colour (GL_RGBA32F with ``hdr=True``) and
     GL_DEPTH32F_STENCIL8 depth and stencil, of ``samples`` samples per pixel, cleared to
-    GL's defaults (what softpipe's new buffers hold). Raises :class:`softpipe.gl.GLUnavailableError` where no GL
-    context can be made.
+    GL's defaults (what softpipe's new buffers hold). Raises
+    :class:`softpipe.gl.GLUnavailableError` where no GL context can be made.
 
     ``resident=True`` keeps each drawn mesh object's vertex and index buffers on the GL
     side and reuses them when the same object is drawn again, as a GL program keeps its

@@ -11,7 +11,7 @@ import trimesh
 
 import softpipe as sp
 from softpipe.pipeline.samples import SAMPLE_POSITIONS
-from tests.conftest import set_camera, unproject
+from tests.conftest import set_camera
 
 
 def counting_context(size=(256, 256), samples=1):
