@@ -4,6 +4,7 @@
     python -m softpipe.demo mirror --size 640x480 --out mirror.png --buffers
     python -m softpipe.demo shadow --frames 24          # shadow.gif: the light circles
     python -m softpipe.demo mirror --mesh bunny.ply     # any mesh trimesh loads
+    python -m softpipe.demo mirror --samples 4          # multisampled (anti-aliased)
 
 A demo is one function ``draw(ctx, frame)`` registered with ``@demo(name, description)``:
 it draws one frame of its scene into ``ctx`` (a Context on any device: softpipe's, or
@@ -26,6 +27,7 @@ import numpy as np
 import softpipe as sp
 from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size, show_compiling
 from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
+from softpipe.pipeline.samples import SAMPLE_COUNTS
 from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
 from softpipe.textures import (
@@ -401,6 +403,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--mesh", type=Path, help="a mesh file to use instead of the default model")
     parser.add_argument("--frames", type=parse_frames,
                         help=f"write an animated GIF of this many frames (1..{MAX_FRAMES})")
+    parser.add_argument("--samples", type=int, choices=SAMPLE_COUNTS, default=1,
+                        help="samples per pixel: 4 anti-aliases the edges as a GPU's 4x "
+                             "multisampling does (default 1)")
     parser.add_argument("--buffers", action="store_true",
                         help="also write the depth buffer (grey) and the stencil buffer "
                              "(palette colours) next to the image, as NAME-depth, NAME-stencil")
@@ -425,7 +430,7 @@ def main(argv: list[str] | None = None) -> int:
     images: dict[str, list[np.ndarray]] = {"": [], "-depth": [], "-stencil": []}
     count = args.frames or 1
     for k in range(count):
-        ctx = sp.Context(*size)
+        ctx = sp.Context(*size, samples=args.samples)
         chosen.draw(ctx, Frame(model, k / count))
         images[""].append(ctx.read_pixels()[..., :3])
         if args.buffers:

@@ -44,8 +44,9 @@ def test_demo_list_names_every_demo(capsys):
 
 @pytest.mark.parametrize("args", [["mirror", "--frames", "0"], ["shadow", "--frames", "-3"],
                                   ["mirror", "--frames", "two"], ["mirror", "--size", "64x"],
-                                  ["mirror", "--frames", "2", "--out", "mirror.png"]])
-def test_demo_rejects_bad_frames_and_sizes_with_exit_code_2(args, capsys):
+                                  ["mirror", "--frames", "2", "--out", "mirror.png"],
+                                  ["mirror", "--samples", "3"], ["mirror", "--samples", "x"]])
+def test_demo_rejects_bad_frames_sizes_and_samples_with_exit_code_2(args, capsys):
     with pytest.raises(SystemExit) as exit_:
         demo.main(args)
     assert exit_.value.code == 2
@@ -74,6 +75,26 @@ def test_demo_mirror_writes_its_image_and_buffers_where_it_says(tmp_path, capsys
     assert (image[floor][:, 0] > image[floor][:, 2] + 20).mean() > 0.9   # the red floor
     assert np.all(depth[:3] == 255)                             # cleared depth: white
     assert depth[floor].max() < 255
+
+
+def test_demo_samples_anti_alias_the_edges(tmp_path, capsys):
+    """--samples 4: edge pixels change to mixtures of their neighbours' colours (within
+    the range of the one-sample image's 3 x 3 neighbourhood); interiors stay."""
+    images = []
+    for samples in ("1", "4"):
+        out = tmp_path / f"mirror{samples}.png"
+        assert demo.main(["mirror", "--size", "160x120", "--samples", samples,
+                          "--out", str(out)]) == 0
+        images.append(iio.imread(out).astype(int))
+    one, four = images
+    assert np.abs(one - four).max() > 40                     # edges changed
+    assert (np.abs(one - four).max(axis=-1) > 2).mean() < 0.1   # interiors did not
+    padded = np.pad(one, ((1, 1), (1, 1), (0, 0)), mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, (3, 3), axis=(0, 1))
+    low, high = windows.min(axis=(-2, -1)), windows.max(axis=(-2, -1))
+    changed = np.abs(one - four).max(axis=-1) > 16
+    between = ((four >= low - 2) & (four <= high + 2)).all(axis=-1)
+    assert changed.sum() > 100 and between[changed].mean() > 0.95
 
 
 def test_demo_frames_write_an_animated_gif_of_a_turning_figure(tmp_path, capsys):

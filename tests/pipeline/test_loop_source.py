@@ -26,8 +26,12 @@ from softpipe.state import FragmentOps
 PROGRAMS = {"vertex colour": FIXED_FUNCTION.fragment, "decal (derivatives, a texture)":
             DECAL.fragment, "reflection (uniforms, two textures)":
             reflection_program(per_fragment=True).fragment}
-FEATURES = [LoopFeatures(*values) for values in
-            itertools.product((False, True), repeat=len(fields(LoopFeatures)))]
+SWITCHES = [f.name for f in fields(LoopFeatures) if f.type in (bool, "bool")]
+FEATURES = [LoopFeatures(**dict(zip(SWITCHES, values, strict=True)), samples=samples)
+            for samples in (1, 4)
+            for values in itertools.product((False, True), repeat=len(SWITCHES))]
+"""Every combination of the switches, with one sample and with four (GL_MULTISAMPLE on
+and off)."""
 
 
 def undefined_names(source: str) -> set[str]:
@@ -59,7 +63,8 @@ def assert_reads_ops_by_layout(source: str) -> None:
     assert not [name for name in OPS_LAYOUT if re.search(rf"\b{name}\b", body)]
     assert (f"compare({at['stencil_func']}, {at['stencil_ref']} & "
             f"{at['stencil_value_mask']}," in source)
-    assert f"passed = compare({at['depth_func']}, zs, depth[y, x])" in source
+    assert (f"passed = compare({at['depth_func']}, zs, depth[y, x])" in source
+            or f"passed = compare({at['depth_func']}, zs, depth[y, x, m])" in source)
     assert f"op = {at['stencil_depth_pass']} if passed else {at['stencil_depth_fail']}" in source
     assert (f"blend(src, dst, {at['blend_src_rgb']}, {at['blend_dst_rgb']}, "
             f"{at['blend_src_alpha']}," in source)
@@ -69,6 +74,8 @@ def assert_reads_ops_by_layout(source: str) -> None:
 @pytest.mark.parametrize("program", PROGRAMS.values(), ids=PROGRAMS.keys())
 def test_every_feature_combination_compiles_and_follows_the_layouts(program, trace):
     for features in FEATURES:
+        if trace and features.samples > 1:       # a pixel history is one sample per pixel
+            continue
         # a program defined in a notebook differs only in how PROGRAM is bound
         for importable in (True, False) if features == FEATURES[-1] else (True,):
             source = loop_source(program, features, trace, importable)
