@@ -11,9 +11,11 @@ projected shadow listings with a C7E2f sphere in the figure's place, at 512x512 
 GL 1.x lighting. For each row: the median ms per frame (clear + draw) split by stage,
 llvmpipe's, the ratio, the raster stage's ns per covered pixel, the peak traced memory
 of a frame (also as a multiple of the mesh's and the framebuffer's arrays) and the
-share of pixels on which the two images agree within 2/255. It also measures a fresh
-process's first frame with an empty and with a warm compile cache, and what the pixel
-history costs. Timings vary by up to ~1.6x between runs on a shared 2-core machine;
+share of pixels on which the two images agree within 2/255. It also measures what
+multisampling costs (the 1k and 20k rows at 1024x768 with ``--samples`` samples per
+pixel, 4 by default, beside one sample, in softpipe and llvmpipe), a fresh process's
+first frame with an empty and with a warm compile cache, and what the pixel history
+costs. Timings vary by up to ~1.6x between runs on a shared 2-core machine;
 ratios within one run are steadier. Nothing here is a test.
 """
 
@@ -37,6 +39,7 @@ import softpipe as sp
 from softpipe.lecture import mirror, shadow
 from softpipe.lecture.environment import procedural_environment
 from softpipe.lecture.envmaps import render_cube_map
+from softpipe.pipeline.samples import SAMPLE_COUNTS
 from softpipe.shapes import uv_sphere, wall
 from softpipe.textures import checker_decal, normalization_cube_map
 from softpipe.textures.normal_maps import normal_map_from_height
@@ -220,12 +223,14 @@ def time_frames(ctx, scene_draw: Callable, mesh: sp.Mesh, repeat: int) -> list[f
     return totals
 
 
-def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict:
+def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None,
+                  samples: int = 1) -> dict:
     """Median ms per frame and per stage (summed over the frame's draws) of ``scene``
-    (default: the lit sphere), the peak traced MiB of one frame and the MiB of
-    :func:`data_bytes`, the covered pixels and the image (for the comparison)."""
+    (default: the lit sphere) with ``samples`` per pixel, the peak traced MiB of one frame
+    and the MiB of :func:`data_bytes`, the covered pixels and the image (for the
+    comparison)."""
     set_up, draw = (scene.set_up, scene.draw) if scene else (set_up_scene, frame)
-    ctx = sp.Context(*size)
+    ctx = sp.Context(*size, samples=samples)
     set_up(ctx)
     stages = {name: [] for name in STAGES}
     frame_stages = dict.fromkeys(STAGES, 0.0)
@@ -251,7 +256,7 @@ def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict:
     result["total"] = 1e3 * statistics.median(totals)
     result["peak_mib"] = peak / 2**20
     result["data_mib"] = data_bytes(mesh, ctx.device.framebuffer) / 2**20
-    result["covered"] = int(np.count_nonzero(ctx.read_depth() < 1.0))
+    result["covered"] = int(np.count_nonzero(ctx.read_depth() < 1.0))     # sample 0
     result["image"] = ctx.read_pixels()
     return result
 
@@ -264,13 +269,15 @@ def data_bytes(mesh: sp.Mesh, framebuffer) -> int:
     return sum(a.nbytes for a in arrays if a is not None)
 
 
-def time_llvmpipe(size, mesh, repeat: int, scene: Scene | None = None) -> dict | None:
-    """Median ms per frame drawn by llvmpipe and its image, or None where there is no GL."""
+def time_llvmpipe(size, mesh, repeat: int, scene: Scene | None = None,
+                  samples: int = 1) -> dict | None:
+    """Median ms per frame drawn by llvmpipe and its image, or None where there is no GL
+    (or it has not that many samples)."""
     set_up, draw = (scene.set_up, scene.draw) if scene else (set_up_scene, frame)
     try:
         from softpipe.gl import GLContext
-        ctx = GLContext(*size)
-    except Exception:                                   # no moderngl or no EGL here
+        ctx = GLContext(*size, samples=samples)
+    except Exception:                                   # no moderngl, no EGL, no such MSAA
         return None
     set_up(ctx)
     totals = time_frames(ctx, draw, mesh, repeat)
@@ -351,6 +358,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=10, help="timed frames per row (>= 3)")
     parser.add_argument("--quick", action="store_true",
                         help="only the 1k and 20k-triangle rows, and no first-frame runs")
+    parser.add_argument("--samples", type=int, choices=SAMPLE_COUNTS[1:], default=4,
+                        help="samples per pixel of the multisampling table (default 4; "
+                             "llvmpipe has only 4)")
     parser.add_argument("--threads", type=int, choices=(1, 2),
                         help="threads for softpipe (Numba) and llvmpipe (LP_NUM_THREADS); "
                              "default: Numba's and llvmpipe's own (the CPU count)")
@@ -393,6 +403,29 @@ def main(argv: list[str] | None = None) -> int:
                       + f" | {ours['total']:.2f} | {gl_ms} | {ratio} | {per_pixel:.0f} | "
                       f"{ours['peak_mib']:.1f} | {ours['peak_mib'] / ours['data_mib']:.1f} | "
                       f"{agree} |", flush=True)
+    print(f"\nMultisampling: each scene at 1024x768 with {args.samples} samples per pixel "
+          "against 1 (median ms per frame; the resolve is in the frame):\n")
+    n = args.samples
+    print(f"| scene | triangles | softpipe 1 | softpipe {n} | ratio | llvmpipe 1 | "
+          f"llvmpipe {n} | ratio | softpipe / llvmpipe at {n} | agree at {n} |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for scene in scenes():
+        for level in scene.levels[:2]:
+            mesh = scene.mesh(level)
+            ours = [time_softpipe(SIZES[1], mesh, args.repeat, scene, n)
+                    for n in (1, args.samples)]
+            theirs = [time_llvmpipe(SIZES[1], mesh, args.repeat, scene, n)
+                      for n in (1, args.samples)]
+            gl = ["-"] * 5
+            if all(theirs):
+                close = np.abs(ours[1]["image"].astype(int) - theirs[1]["image"]).max(axis=-1)
+                gl = [f"{theirs[0]['total']:.2f}", f"{theirs[1]['total']:.2f}",
+                      f"{theirs[1]['total'] / theirs[0]['total']:.2f}",
+                      f"{ours[1]['total'] / theirs[1]['total']:.2f}",
+                      f"{100 * (close <= 2).mean():.2f} %"]
+            print(f"| {scene.name} | {len(mesh.triangles):,} | {ours[0]['total']:.2f} | "
+                  f"{ours[1]['total']:.2f} | {ours[1]['total'] / ours[0]['total']:.2f} | "
+                  + " | ".join(gl) + " |", flush=True)
     print("\nPixel history (docs/teaching.md): the 640x480 mirror replay (set-up, four "
           "draws), ms:\n")
     traced = time_tracing(args.repeat)

@@ -223,19 +223,30 @@ tests, the program and the write."""
 SAMPLE_ROWS = """\
 zx = b1x * (z1 - z0) + b2x * (z2 - z0)
 zy = b1y * (z1 - z0) + b2y * (z2 - z0)
+# E_k at sample m = E_k at the pixel centre + A_k dx_m + B_k dy_m (exact integers)
+reach0 = reach1 = reach2 = -(1 << 62)
+for m in range(SAMPLES):
+    edge_offset[0, m] = a0 * SAMPLE_DX[m] + b0 * SAMPLE_DY[m]
+    edge_offset[1, m] = a1 * SAMPLE_DX[m] + b1 * SAMPLE_DY[m]
+    edge_offset[2, m] = a2 * SAMPLE_DX[m] + b2 * SAMPLE_DY[m]
+    reach0 = max(reach0, edge_offset[0, m])
+    reach1 = max(reach1, edge_offset[1, m])
+    reach2 = max(reach2, edge_offset[2, m])
 for y in range(y0, y1 + 1):
-    # Each sample's covered span of this row, and the span of their union.
-    xs, xe = x1 + 1, x0 - 1
-    for m in range(SAMPLES):
-        py = y * STEP + SAMPLE_Y[m]
-        px = x0 * STEP + SAMPLE_X[m]
-        lo, hi = x0, x1
-        lo, hi = span(a0 * px + b0 * py + c0, s0, g0, x0, lo, hi)
-        lo, hi = span(a1 * px + b1 * py + c1, s1, g1, x0, lo, hi)
-        lo, hi = span(a2 * px + b2 * py + c2, s2, g2, x0, lo, hi)
-        span_lo[m], span_hi[m] = lo, hi
-        if lo <= hi:
-            xs, xe = min(xs, lo), max(xe, hi)
+    py = y * STEP + HALF
+    px = x0 * STEP + HALF
+    e0 = a0 * px + b0 * py + c0
+    e1 = a1 * px + b1 * py + c1
+    e2 = a2 * px + b2 * py + c2
+    # The pixels of this row where some sample may be covered: each edge's span at
+    # the sample farthest inside it.
+    xs, xe = x0, x1
+    xs, xe = span(e0 + reach0, s0, g0, x0, xs, xe)
+    xs, xe = span(e1 + reach1, s1, g1, x0, xs, xe)
+    xs, xe = span(e2 + reach2, s2, g2, x0, xs, xe)
+    e0 += s0 * (xs - x0)
+    e1 += s1 * (xs - x0)
+    e2 += s2 * (xs - x0)
     dy = y + 0.5 - oy
     dx = xs + 0.5 - ox
     u1 = b1x * dx + b1y * dy
@@ -244,7 +255,8 @@ for y in range(y0, y1 + 1):
         zc = z0 + u1 * (z1 - z0) + u2 * (z2 - z0)
         passed_mask = 0
         for m in range(SAMPLES):
-            if span_lo[m] <= x <= span_hi[m]:
+            if (e0 + edge_offset[0, m] >= g0 and e1 + edge_offset[1, m] >= g1
+                    and e2 + edge_offset[2, m] >= g2):
                 zs = np.float32(min(max(zc + zx * OFFSET_X[m] + zy * OFFSET_Y[m], 0.0), 1.0))
                 {tests}
                 if passed:
@@ -263,27 +275,56 @@ for y in range(y0, y1 + 1):
             {clamp}
             for c in range(4):
                 fragment[c] = src[c]
+                if not (BLEND or HDR):        # the same 8 bits for every sample
+                    stored[c] = to_unorm8(src[c])
+            blended = False
             for m in range(SAMPLES):
                 if (passed_mask >> m) & 1:
-                    for c in range(4):
-                        src[c] = fragment[c]
-                    {write}
+                    if BLEND and not HDR:
+                        # samples holding the colour the last one held blend to its result
+                        if (blended and color[y, x, m, 0] == held[0]
+                                and color[y, x, m, 1] == held[1]
+                                and color[y, x, m, 2] == held[2]
+                                and color[y, x, m, 3] == held[3]):
+                            for c in range(4):
+                                color[y, x, m, c] = stored[c]
+                        else:
+                            for c in range(4):
+                                held[c] = color[y, x, m, c]
+                                src[c] = fragment[c]
+                            {write}
+                            for c in range(4):
+                                stored[c] = color[y, x, m, c]
+                            blended = True
+                    elif HDR:
+                        for c in range(4):
+                            src[c] = fragment[c]
+                        {write}
+                    else:
+                        for c in range(4):
+                            if ALL_CHANNELS or ops[COLOR_MASK + c]:
+                                color[y, x, m, c] = stored[c]
+        e0 += s0
+        e1 += s1
+        e2 += s2
         u1 += b1x
         u2 += b2x
 """
-"""S samples per pixel (GL's multisample rasterization): per row each sample's covered
-span, per pixel the samples' coverage, per covered sample its depth (the plane at the
-sample) and the tests, then for a pixel with a sample that passed the program once at the
-centre and the write of every such sample. The pixel centre can lie outside the triangle
-(the varyings are extrapolated there, as on GPUs); where it lies beyond the line 1/w = 0
-the perspective weights would not exist, so the first covered sample is shaded instead.
-The stencil and depth tests per sample keep a stencil-clipped reflection exactly to the
-floor's samples."""
+"""S samples per pixel (GL's multisample rasterization): per row the span of pixels where
+a sample may be covered, per pixel each sample's three edge tests, per covered sample its
+depth (the plane at the sample) and the tests; then, for a pixel with a sample that
+passed, the program once at the centre and the write of every such sample (the 8 bits
+converted once; a blend computed once for the samples that hold the same colour). The
+pixel centre can lie outside the triangle (the varyings are extrapolated there, as on
+GPUs); where it lies beyond the line 1/w = 0 the perspective weights would not exist, so
+the first covered sample is shaded instead. The stencil and depth tests per sample keep
+a stencil-clipped reflection exactly to the floor's samples."""
 
 SAMPLE_ARRAYS = """\
 fragment = np.zeros(4)
-span_lo = np.empty(SAMPLES, dtype=np.int64)
-span_hi = np.empty(SAMPLES, dtype=np.int64)
+stored = np.zeros(4, dtype=np.uint8)
+held = np.zeros(4, dtype=np.uint8)
+edge_offset = np.empty((3, SAMPLES), dtype=np.int64)
 """
 
 FRAGMENT_TESTS = """\
@@ -543,10 +584,11 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
 
 
 def _sample_constants(features: LoopFeatures) -> str:
-    """The multisample loop's sample positions: in 1/256 pixel for the edge tests and as
-    offsets from the pixel centre in pixels for the depth plane."""
+    """The multisample loop's sample positions as offsets from the pixel centre: in 1/256
+    pixel for the edge tests and in pixels for the depth plane."""
     xs, ys = sample_offsets(features.samples, features.multisample)
-    return "\n".join([f"SAMPLE_X = {xs}", f"SAMPLE_Y = {ys}",
+    return "\n".join([f"SAMPLE_DX = {tuple(x - SUBPIXEL // 2 for x in xs)}",
+                      f"SAMPLE_DY = {tuple(y - SUBPIXEL // 2 for y in ys)}",
                       f"OFFSET_X = {tuple((x - SUBPIXEL // 2) / SUBPIXEL for x in xs)}",
                       f"OFFSET_Y = {tuple((y - SUBPIXEL // 2) / SUBPIXEL for y in ys)}"])
 
