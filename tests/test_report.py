@@ -132,3 +132,14 @@ def test_bad_arguments_exit_with_2(argv, message, capsys, tmp_path):
         main([*argv, "--out", str(tmp_path)])
     assert exit_info.value.code == 2
     assert message in capsys.readouterr().err
+
+
+def test_multisampling_gains_at_least_6_db_on_the_mirror_spheres_silhouette():
+    """4 samples against 1 on the pixels the ray-traced sphere covers in part, at the
+    report's default 256 x 256 (measured 14.5 -> 21.3 dB)."""
+    setup = techniques.TECHNIQUES["multisampling"].make((256, 256))
+    one, four = (v for v in setup.variants if v.name in ("1 sample per pixel", "4x multisampled"))
+    psnr = [image_errors(v.run()[0], setup.reference[0], setup.mask)["psnr"] for v in (one, four)]
+    print(f"silhouette PSNR: 1 sample {psnr[0]:.1f} dB, 4 samples {psnr[1]:.1f} dB")
+    assert setup.mask.sum() > 500
+    assert psnr[1] - psnr[0] >= 6.0

@@ -29,6 +29,7 @@ from .environment_maps import (
     MIRROR_REFERENCE_BOUND,
     make_environment_kinds,
     make_envmap_resolution,
+    make_multisampling,
     make_reflection_vectors,
     make_supersampling,
     mirror_reference_check,
@@ -80,6 +81,14 @@ TECHNIQUES: dict[str, Technique] = {t.name: t for t in (
               "multisample framebuffer of 4, 8 or 16 samples (the read-back resolves)",
               "as reflection-vectors, but scored on every pixel the sphere touches",
               make_supersampling),
+    Technique("multisampling", "Multisampling on the silhouette, 1x to 16x", "1b",
+              "the mirror sphere of 20,000 triangles, R per fragment, cube map 512, into a "
+              "multisample "
+              "framebuffer of 1 to 16 samples (GL_MULTISAMPLE: coverage and depth per "
+              "sample, the program once per pixel), and supersampled for comparison",
+              "as reflection-vectors, scored on the silhouette: the pixels the sphere "
+              "covers in part",
+              make_multisampling),
     Technique("sampling", "Texture filtering: NEAREST / LINEAR / mipmapped", "textures.md",
               "a receding textured plane (40 x 39.5 units, texture repeating every 2), a "
               "128 x 128 texture of a band-limited signal (plane waves)",

@@ -20,6 +20,7 @@ from .common import (
     Setup,
     Variant,
     coverage_mask,
+    covered_wholly,
     cube_map,
     environment_rgb,
     reference_check,
@@ -126,3 +127,17 @@ def make_supersampling(size) -> Setup:
                          "shaded once per pixel: the silhouette is smoothed, not the texture")
                  for n in (4, 8, 16)]
     return _mirror_setup(size, variants, edges=True)
+
+
+def make_multisampling(size) -> Setup:
+    """Multisampling scored where it acts: the silhouette, the pixels the sphere covers
+    in part (16 reference rays, not all of them hitting); supersampling beside it. The
+    sphere has 20,000 triangles, so that its outline is round to a small part of a pixel
+    (48 rings leave about 0.06 px, which no sampling removes)."""
+    variants = [Variant("1 sample per pixel" if n == 1 else f"{n}x multisampled",
+                        _reflection(size, rings=100, samples=n)) for n in (1, 2, 4, 8, 16)]
+    variants += [Variant(f"{k * k}x supersampled (box filter)", _reflection(size, rings=100, k=k))
+                 for k in (2, 4)]
+    reference = _mirror_sphere_reference(size, ref.DEFAULT_SAMPLES)
+    return Setup([reference], coverage_mask(reference) & ~covered_wholly(reference),
+                 variants)
