@@ -352,6 +352,35 @@ def time_tracing(repeat: int) -> dict[int, float]:
     return {count: 1e3 * statistics.median(values) for count, values in times.items()}
 
 
+def print_multisampling(samples: int, repeat: int) -> None:
+    """The table of each scene's 1k and 20k rows at 1024x768 with ``samples`` per pixel
+    against 1, in softpipe and in llvmpipe (where it has that many samples)."""
+    print(f"\nMultisampling: each scene at 1024x768 with {samples} samples per pixel "
+          "against 1 (median ms per frame of clears and draws; the resolve is done by the "
+          "read-back, which is not timed):\n")
+    n = samples
+    print(f"| scene | triangles | softpipe 1 | softpipe {n} | ratio | llvmpipe 1 | "
+          f"llvmpipe {n} | ratio | softpipe / llvmpipe at {n} | agree at {n} |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for scene in scenes():
+        for level in scene.levels[:2]:
+            mesh = scene.mesh(level)
+            ours = [time_softpipe(SIZES[1], mesh, repeat, scene, count)
+                    for count in (1, samples)]
+            theirs = [time_llvmpipe(SIZES[1], mesh, repeat, scene, count)
+                      for count in (1, samples)]
+            gl = ["-"] * 5
+            if all(theirs):
+                close = np.abs(ours[1]["image"].astype(int) - theirs[1]["image"]).max(axis=-1)
+                gl = [f"{theirs[0]['total']:.2f}", f"{theirs[1]['total']:.2f}",
+                      f"{theirs[1]['total'] / theirs[0]['total']:.2f}",
+                      f"{ours[1]['total'] / theirs[1]['total']:.2f}",
+                      f"{100 * (close <= 2).mean():.2f} %"]
+            print(f"| {scene.name} | {len(mesh.triangles):,} | {ours[0]['total']:.2f} | "
+                  f"{ours[1]['total']:.2f} | {ours[1]['total'] / ours[0]['total']:.2f} | "
+                  + " | ".join(gl) + " |", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m softpipe.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -403,29 +432,7 @@ def main(argv: list[str] | None = None) -> int:
                       + f" | {ours['total']:.2f} | {gl_ms} | {ratio} | {per_pixel:.0f} | "
                       f"{ours['peak_mib']:.1f} | {ours['peak_mib'] / ours['data_mib']:.1f} | "
                       f"{agree} |", flush=True)
-    print(f"\nMultisampling: each scene at 1024x768 with {args.samples} samples per pixel "
-          "against 1 (median ms per frame; the resolve is in the frame):\n")
-    n = args.samples
-    print(f"| scene | triangles | softpipe 1 | softpipe {n} | ratio | llvmpipe 1 | "
-          f"llvmpipe {n} | ratio | softpipe / llvmpipe at {n} | agree at {n} |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for scene in scenes():
-        for level in scene.levels[:2]:
-            mesh = scene.mesh(level)
-            ours = [time_softpipe(SIZES[1], mesh, args.repeat, scene, n)
-                    for n in (1, args.samples)]
-            theirs = [time_llvmpipe(SIZES[1], mesh, args.repeat, scene, n)
-                      for n in (1, args.samples)]
-            gl = ["-"] * 5
-            if all(theirs):
-                close = np.abs(ours[1]["image"].astype(int) - theirs[1]["image"]).max(axis=-1)
-                gl = [f"{theirs[0]['total']:.2f}", f"{theirs[1]['total']:.2f}",
-                      f"{theirs[1]['total'] / theirs[0]['total']:.2f}",
-                      f"{ours[1]['total'] / theirs[1]['total']:.2f}",
-                      f"{100 * (close <= 2).mean():.2f} %"]
-            print(f"| {scene.name} | {len(mesh.triangles):,} | {ours[0]['total']:.2f} | "
-                  f"{ours[1]['total']:.2f} | {ours[1]['total'] / ours[0]['total']:.2f} | "
-                  + " | ".join(gl) + " |", flush=True)
+    print_multisampling(args.samples, args.repeat)
     print("\nPixel history (docs/teaching.md): the 640x480 mirror replay (set-up, four "
           "draws), ms:\n")
     traced = time_tracing(args.repeat)
