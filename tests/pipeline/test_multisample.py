@@ -167,3 +167,16 @@ def test_a_pixel_centre_beyond_the_horizon_is_shaded_at_a_covered_sample():
     assert (touched & (inv_w <= 0)).sum() >= 1
     assert np.isfinite(colour).all()
     assert colour.min() >= -1e-6 and colour.max() <= 1 + 1e-6
+
+
+@pytest.mark.parametrize("samples", [2, 4, 8, 16])
+def test_the_resolve_is_the_mean_rounded_half_to_even(samples):
+    """Framebuffer.resolved_color against NumPy's float mean and rint, on random samples
+    (ties included: sums of 8-bit values divided by a power of two)."""
+    from softpipe.pipeline.framebuffer import Framebuffer
+    framebuffer = Framebuffer(37, 23, samples=samples)
+    rng = np.random.default_rng(samples)
+    framebuffer.color[:] = rng.integers(0, 256, framebuffer.color.shape, dtype=np.uint8)
+    framebuffer.color[:5] = rng.integers(0, 2, framebuffer.color[:5].shape) * 255  # ties
+    expected = np.rint(framebuffer.color.astype(np.float64).mean(axis=2)).astype(np.uint8)
+    assert np.array_equal(framebuffer.resolved_color(), expected)
