@@ -122,7 +122,8 @@ class Context:
 
     @property
     def framebuffer(self):
-        """The device's framebuffer (for softpipe's: NumPy arrays, rows bottom first)."""
+        """The device's framebuffer (for softpipe's: NumPy arrays, rows bottom first, with
+        a sample axis after the pixel's when :attr:`samples` > 1)."""
         return self.device.framebuffer
 
     @property

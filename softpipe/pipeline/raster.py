@@ -29,6 +29,11 @@ division, so the span is exactly the centres with E_k >= bias_k), then per centr
 Running the tests before the program is GL's "early" fragment test order; it gives the
 same result because softpipe's fragment programs cannot discard or write depth.
 
+A multisample framebuffer (``Context(samples=N)``) gets other row code,
+:data:`SAMPLE_ROWS`: the edge, stencil and depth tests per sample at the positions of
+:mod:`softpipe.pipeline.samples`, the program once per pixel at its centre, the write of
+every sample that passed. The one-sample rows, :data:`PIXEL_ROWS`, are unchanged by it.
+
 Tracing (the pixel history, ``Context.trace_pixels``) is one more compile-time feature:
 its code (:data:`TRACE_BEFORE`, :data:`TRACE_AFTER`, ...) is inserted into the template
 only for a traced loop; an untraced loop holds no trace code at all.

@@ -103,3 +103,13 @@ def test_each_demo_at_4_samples_agrees_with_llvmpipe(name, phase):
     print(f"{name} at phase {phase}, 4 samples: {100 * share:.3f} % of pixels within 2/255")
     # Measured: 99.995 % to 100 % (at most 6 pixels of 76,800 differ by more).
     assert share >= 0.999
+
+
+def test_a_sample_count_llvmpipe_lacks_is_refused_naming_samples():
+    shared = shared_context()
+    with shared.current() as g:
+        most = g.get_integer(0x8D57)                                  # GL_MAX_SAMPLES
+    if most >= 16:
+        pytest.skip(f"this GL offers {most} samples")
+    with pytest.raises(ValueError, match=f"samples: this GL offers at most {most}"):
+        GLContext(8, 8, samples=16)
