@@ -193,13 +193,18 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
 filled by :func:`fill` with code indented to the placeholder's column (an empty piece
 removes the line); the others are filled by ``str.format``."""
 
+ROW_EDGES = """\
+py = y * STEP + HALF
+px = x0 * STEP + HALF
+e0 = a0 * px + b0 * py + c0
+e1 = a1 * px + b1 * py + c1
+e2 = a2 * px + b2 * py + c2
+"""
+"""The three edge functions at the centre of the row's first pixel (x0, y)."""
+
 PIXEL_ROWS = """\
 for y in range(y0, y1 + 1):
-    py = y * STEP + HALF
-    px = x0 * STEP + HALF
-    e0 = a0 * px + b0 * py + c0
-    e1 = a1 * px + b1 * py + c1
-    e2 = a2 * px + b2 * py + c2
+    {row_edges}
     # The covered span of this row: e_k + s_k (x - x0) >= g_k for each edge.
     xs, xe = x0, x1
     xs, xe = span(e0, s0, g0, x0, xs, xe)
@@ -238,11 +243,7 @@ for m in range(SAMPLES):
     reach1 = max(reach1, edge_offset[1, m])
     reach2 = max(reach2, edge_offset[2, m])
 for y in range(y0, y1 + 1):
-    py = y * STEP + HALF
-    px = x0 * STEP + HALF
-    e0 = a0 * px + b0 * py + c0
-    e1 = a1 * px + b1 * py + c1
-    e2 = a2 * px + b2 * py + c2
+    {row_edges}
     # The pixels of this row where some sample may be covered: each edge's span at
     # the sample farthest inside it.
     xs, xe = x0, x1
@@ -569,6 +570,7 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
     multisampled = features.samples > 1
     at = "y, x, m" if multisampled else "y, x"
     rows = fill(SAMPLE_ROWS if multisampled else PIXEL_ROWS, **traced, clamp=CLAMP,
+                row_edges=ROW_EDGES,
                 tests=FRAGMENT_TESTS.format(at=at), write=COLOR_WRITE.format(at=at))
     code = {"unpack_textures": "\n".join(f"texture_{i} = borrowed_sampler(textures[{i}])"
                                          for i in range(len(program.textures))),

@@ -1,6 +1,6 @@
 """Multisampling against Mesa's llvmpipe at 4 samples per pixel (the only count it has):
 its sample positions, per-sample coverage of random triangles, the resolve, the stencil
-test per sample, and every demo resolved."""
+test per sample (every demo at 4 samples is in test_demos_vs_gl.py)."""
 
 from __future__ import annotations
 
@@ -10,11 +10,9 @@ import numpy as np
 import pytest
 
 import softpipe as sp
-from softpipe import demo
 from softpipe.gl import GLContext
 from softpipe.gl.shared import shared_context
 from softpipe.pipeline.samples import SAMPLE_POSITIONS
-from tests.conftest import agreement
 
 from .test_coverage_vs_gl import SIZE, distance_to_edges, random_triangles, window_triangle_mesh
 
@@ -88,21 +86,6 @@ def test_stencil_clips_per_sample_like_llvmpipe():
     assert np.array_equal(*images)
     partial = (images[0][..., 0] > 0).any(axis=2) & ~(images[0][..., 0] > 0).all(axis=2)
     assert partial.sum() > 30
-
-
-@pytest.mark.parametrize("name", sorted(demo.DEMOS))
-@pytest.mark.parametrize("phase", [0.0, 0.3])
-def test_each_demo_at_4_samples_agrees_with_llvmpipe(name, phase):
-    width, height = demo.DEMOS[name].size
-    images = []
-    for context_type in (sp.Context, GLContext):
-        ctx = context_type(width // 2, height // 2, samples=4)
-        demo.DEMOS[name].draw(ctx, demo.Frame(phase=phase))
-        images.append(ctx.read_pixels())
-    share = agreement(*images)
-    print(f"{name} at phase {phase}, 4 samples: {100 * share:.3f} % of pixels within 2/255")
-    # Measured: 99.995 % to 100 % (at most 6 pixels of 76,800 differ by more).
-    assert share >= 0.999
 
 
 def test_a_sample_count_llvmpipe_lacks_is_refused_naming_samples():
