@@ -32,6 +32,7 @@ from . import transforms
 from .mesh import as_mesh
 from .pipeline.device import RasterDevice
 from .pipeline.draw import DrawState, draw_state
+from .pipeline.framebuffer import framebuffer_bytes, physical_memory
 from .pipeline.samples import SAMPLE_COUNTS
 from .pipeline.trace import PixelHistory, PixelTrace
 from .programs.fixed_function import FIXED_FUNCTION
@@ -101,6 +102,11 @@ class Context:
         if samples not in SAMPLE_COUNTS:
             raise ValueError(f"samples: expected one of {', '.join(map(str, SAMPLE_COUNTS))}, "
                              f"got {samples}")
+        needed, memory = framebuffer_bytes(width, height, hdr, samples), physical_memory()
+        if memory is not None and needed > memory:
+            raise ValueError(f"width, height, samples: a {width}x{height} framebuffer of "
+                             f"{samples} sample(s) needs {needed / 2**30:.1f} GiB of colour, "
+                             f"depth and stencil; this machine has {memory / 2**30:.1f} GiB")
         if device is not None and not callable(device):
             raise TypeError(f"device: expected a device class or factory "
                             f"(width, height, hdr, samples=...) -> device, "

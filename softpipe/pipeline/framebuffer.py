@@ -22,8 +22,24 @@ GL's default clear values (depth 1, stencil 0, colour 0) would leave them.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 from numba import njit, prange
+
+
+def framebuffer_bytes(width: int, height: int, hdr: bool, samples: int) -> int:
+    """Bytes of colour (4 or, HDR, 16 per sample), depth (4) and stencil (1) of a
+    ``width`` x ``height`` framebuffer of ``samples`` samples per pixel."""
+    return width * height * samples * ((16 if hdr else 4) + 4 + 1)
+
+
+def physical_memory() -> int | None:
+    """This machine's physical memory in bytes, or None where the OS does not say."""
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
 
 
 class Framebuffer:

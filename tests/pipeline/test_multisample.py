@@ -180,3 +180,14 @@ def test_the_resolve_is_the_mean_rounded_half_to_even(samples):
     framebuffer.color[:5] = rng.integers(0, 2, framebuffer.color[:5].shape) * 255  # ties
     expected = np.rint(framebuffer.color.astype(np.float64).mean(axis=2)).astype(np.uint8)
     assert np.array_equal(framebuffer.resolved_color(), expected)
+
+
+def test_a_framebuffer_larger_than_the_machines_memory_is_refused_before_allocating():
+    """16384^2 pixels of 16 samples need 36 GiB of colour, depth and stencil: refused with
+    the sizes named, not left for the kernel to kill the process at the first clear."""
+    from softpipe.pipeline.framebuffer import framebuffer_bytes, physical_memory
+    memory = physical_memory()
+    if memory is None or memory >= framebuffer_bytes(16384, 16384, False, 16):
+        pytest.skip("this machine could hold it")
+    with pytest.raises(ValueError, match=r"width, height, samples: .* needs 36\.0 GiB"):
+        sp.Context(16384, 16384, samples=16)
