@@ -67,29 +67,30 @@ class GLFramebuffer:
                                  f"got {samples}")
             self._finalizer = weakref.finalize(self, _delete, device, names)
             self._finalizer.atexit = False           # process exit frees them anyway
-            self.fbo = self._framebuffer(g, names, samples)
-            self._resolved = self._framebuffer(g, names, 1) if samples > 1 else self.fbo
+            self.fbo = self._framebuffer(g, names, samples, width)
+            self._resolved = self._framebuffer(g, names, 1, width) if samples > 1 else self.fbo
             self._color_texture = names["textures"][0] if samples > 1 else None
 
-    def _framebuffer(self, g, names: dict, samples: int) -> int:
-        """A complete framebuffer object of colour and depth-stencil, its name."""
+    def _framebuffer(self, g, names: dict, samples: int, width: int) -> int:
+        """A complete ``width`` x height framebuffer object of colour and depth-stencil
+        (their names appended to ``names``), its name."""
         depth_stencil = _generate(g.glGenRenderbuffers, names["renderbuffers"])
         g.glBindRenderbuffer(calls.RENDERBUFFER, depth_stencil)
         if samples > 1:
             g.glRenderbufferStorageMultisample(calls.RENDERBUFFER, samples,
-                                               calls.DEPTH32F_STENCIL8, self.width, self.height)
+                                               calls.DEPTH32F_STENCIL8, width, self.height)
             color = _generate(g.glGenTextures, names["textures"])
             g.glBindTexture(calls.TEXTURE_2D_MULTISAMPLE, color)
             g.glTexImage2DMultisample(calls.TEXTURE_2D_MULTISAMPLE, samples, self._color_format,
-                                      self.width, self.height, True)
+                                      width, self.height, True)
             g.glBindTexture(calls.TEXTURE_2D_MULTISAMPLE, 0)
         else:
             g.glRenderbufferStorage(calls.RENDERBUFFER, calls.DEPTH32F_STENCIL8,
-                                    self.width, self.height)
+                                    width, self.height)
             color = _generate(g.glGenRenderbuffers, names["renderbuffers"])
             g.glBindRenderbuffer(calls.RENDERBUFFER, color)
             g.glRenderbufferStorage(calls.RENDERBUFFER, self._color_format,
-                                    self.width, self.height)
+                                    width, self.height)
         g.glBindRenderbuffer(calls.RENDERBUFFER, 0)
         fbo = _generate(g.glGenFramebuffers, names["framebuffers"])
         g.glBindFramebuffer(calls.FRAMEBUFFER, fbo)
@@ -131,14 +132,7 @@ class GLFramebuffer:
         names = {"framebuffers": [], "renderbuffers": [], "textures": []}
         with self._device.current() as g:
             try:
-                target = _generate(g.glGenRenderbuffers, names["renderbuffers"])
-                g.glBindRenderbuffer(calls.RENDERBUFFER, target)
-                g.glRenderbufferStorage(calls.RENDERBUFFER, self._color_format, width,
-                                        self.height)
-                fbo = _generate(g.glGenFramebuffers, names["framebuffers"])
-                g.glBindFramebuffer(calls.FRAMEBUFFER, fbo)
-                g.glFramebufferRenderbuffer(calls.FRAMEBUFFER, calls.COLOR_ATTACHMENT0,
-                                            calls.RENDERBUFFER, target)
+                fbo = self._framebuffer(g, names, 1, width)      # bound: the fetch draws here
                 for cap in (gl.DEPTH_TEST, gl.STENCIL_TEST, gl.BLEND, gl.SCISSOR_TEST,
                             gl.CULL_FACE):
                     g.glDisable(cap)
