@@ -12,6 +12,7 @@ import softpipe
 LAYERS = (
     ("base", ("softpipe.constants", "softpipe.validation", "softpipe.transforms",
               "softpipe.mesh", "softpipe.shapes", "softpipe.state", "softpipe.compile_cache",
+              "softpipe.errors", "softpipe.fork_safety",
               "softpipe.cg")),
     ("textures", ("softpipe.textures",)),
     ("programs", ("softpipe.programs",)),

@@ -21,6 +21,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ..fork_safety import check_not_forked
 from ..mesh import Mesh
 from ..programs.program import Program
 from .draw import DrawState, run_clear, run_draw
@@ -46,11 +47,13 @@ class RasterDevice:
              trace: PixelTrace | None = None, label: str | None = None) -> None:
         if not isinstance(program, Program):
             raise TypeError(f"program: expected a softpipe.Program, got {type(program).__name__}")
+        check_not_forked()
         self.stage_seconds = run_draw(self.framebuffer, mesh, program, uniforms, textures,
                                       state, trace, label)
 
     def read_color(self) -> np.ndarray:
         """(H, W, 4) uint8, top row first, resolved; HDR values clamped and rounded."""
+        check_not_forked()
         color = self.framebuffer.resolved_color()
         if self.framebuffer.hdr:
             color = to_unorm8(color)
@@ -59,6 +62,7 @@ class RasterDevice:
     def read_color_float(self) -> np.ndarray:
         """(H, W, 4) float32, top row first, resolved: unorm8 values / 255, or the HDR
         values."""
+        check_not_forked()
         color = self.framebuffer.resolved_color()
         color = color if self.framebuffer.hdr else color.astype(np.float32) / 255.0
         return np.ascontiguousarray(color[::-1])

@@ -33,6 +33,7 @@ import numpy as np
 from numba import njit, prange
 
 from .. import constants as gl
+from ..fork_safety import check_not_forked
 from ..validation import float_array, integer
 from .cube import CubeMap
 from .latlong import latlong_coords
@@ -73,6 +74,7 @@ def cube_texel_directions(size: int) -> np.ndarray:
         ``[f, j, i]`` is the direction of face f's texel in column i (s = (i + 0.5)/size)
         and row j (t = (j + 0.5)/size): :func:`cube_direction`, normalized.
     """
+    check_not_forked()
     return _cube_texel_directions(integer("size", size, 1))
 
 
