@@ -10,14 +10,28 @@ every function defined in softpipe's files, and of the generated fragment loops,
 carry the hash in their names. A changed softpipe compiles anew; nothing stale is
 loaded. Other libraries' cached functions keep Numba's own locations: numba's
 configuration is not changed.
+
+A cache must never change an image or stop a draw (docs/reliability.md). So every file
+Numba keeps under softpipe's folder is checked when read (:class:`VerifiedCacheFile`:
+a data file carries the SHA-256 of its contents), and one that cannot be read, is
+truncated or garbled is deleted and compiled again, with one warning naming the folder;
+a save that fails (a full disk) only warns. A cache folder that cannot be written (read
+only, a parent that is a file) is replaced, for the process, by a temporary folder
+deleted at exit (:func:`writable_cache_dir`), with one warning.
 """
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import os
+import pickle
 import shutil
+import tempfile
+import warnings
 from pathlib import Path
+
+from .errors import CacheWarning
 
 _PACKAGE = Path(__file__).parent
 SOURCES_HASH = hashlib.sha1(b"".join(
@@ -35,27 +49,141 @@ def cache_dir() -> Path:
     return Path(xdg) / "softpipe"
 
 
+_WRITABLE: dict[Path, Path] = {}
+"""Each configured cache folder -> the folder compiled code goes to in this process:
+itself, or a temporary stand-in where it cannot be written."""
+
+
+def writable_cache_dir() -> Path:
+    """:func:`cache_dir`, created, if it can be written; otherwise (read-only, a file in
+    its path, no space) a temporary folder for this process, deleted at exit, with one
+    warning: the draw goes on, compiling as if the cache were empty."""
+    configured = cache_dir()
+    usable = _WRITABLE.get(configured)
+    if usable is None:
+        try:
+            (configured / "numba").mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=configured):
+                pass
+            usable = configured
+        except OSError as error:
+            usable = Path(tempfile.mkdtemp(prefix="softpipe-cache-"))
+            atexit.register(shutil.rmtree, usable, ignore_errors=True)
+            warnings.warn(f"softpipe: cannot write the compile cache {configured} "
+                          f"({error.strerror or error}); compiling into {usable} for this "
+                          f"process instead (set SOFTPIPE_CACHE_DIR to a writable folder)",
+                          CacheWarning, stacklevel=2)
+        _WRITABLE[configured] = usable
+    return usable
+
+
 def keyed_dir() -> Path:
     """Numba's cache for softpipe's functions and loops: one folder per SOURCES_HASH."""
-    return cache_dir() / "numba" / SOURCES_HASH
+    return writable_cache_dir() / "numba" / SOURCES_HASH
 
 
 def is_softpipe_source(path: str) -> bool:
-    """True for a file of the softpipe package or a loop generated into cache_dir()."""
+    """True for a file of the softpipe package or a loop generated into the cache."""
     resolved = Path(path).resolve()
-    return any(resolved.is_relative_to(root.resolve()) for root in (_PACKAGE, cache_dir()))
+    return any(resolved.is_relative_to(root.resolve())
+               for root in (_PACKAGE, cache_dir(), *_WRITABLE.values()))
+
+
+_WARNED: set[str] = set()
+
+
+def warn_cache_file(path: str | Path, problem: str) -> None:
+    """The one warning per cache folder that a file in it was unusable (and is rebuilt)
+    or could not be saved."""
+    folder = str(Path(path).parent)
+    if folder not in _WARNED:
+        _WARNED.add(folder)
+        warnings.warn(f"softpipe: compile cache file {path} {problem}; softpipe compiles "
+                      f"what it needs without it (cache folder {folder})", CacheWarning,
+                      stacklevel=3)
+
+
+def _verified_cache_file(base: type) -> type:
+    """Numba's index-and-data cache file class ``base`` (``IndexDataCacheFile``), checked
+    where it lies under softpipe's cache (module docstring); elsewhere unchanged."""
+
+    class VerifiedCacheFile(base):
+        softpipe = True
+
+        def __init__(self, cache_path, filename_base, source_stamp):
+            super().__init__(cache_path, filename_base, source_stamp)
+            self._verified = is_softpipe_source(cache_path)
+
+        def _load_index(self):
+            if not self._verified:
+                return super()._load_index()
+            try:
+                overloads = super()._load_index()
+                if isinstance(overloads, dict):
+                    return overloads
+                error = "holds no index"
+            except Exception as exception:       # truncated, garbled, unreadable
+                error = f"cannot be read ({type(exception).__name__})"
+            self._discard(self._index_path, error)
+            return {}
+
+        def _save_data(self, name, data):
+            if not self._verified:
+                return super()._save_data(name, data)
+            payload = self._dump(data)
+            path = self._data_path(name)
+            try:
+                with self._open_for_write(path) as f:
+                    f.write(hashlib.sha256(payload).digest() + payload)
+            except OSError as error:
+                warn_cache_file(path, f"could not be saved ({error.strerror or error})")
+
+        def _save_index(self, overloads):
+            try:
+                super()._save_index(overloads)
+            except OSError as error:
+                if not self._verified:
+                    raise
+                warn_cache_file(self._index_path,
+                                f"could not be saved ({error.strerror or error})")
+
+        def _load_data(self, name):
+            if not self._verified:
+                return super()._load_data(name)
+            path = self._data_path(name)
+            with open(path, "rb") as f:
+                digest, payload = f.read(32), f.read()
+            if hashlib.sha256(payload).digest() != digest:
+                self._discard(path, "is truncated or garbled")
+                raise OSError("a softpipe cache file failed its check")   # load() -> None
+            try:
+                return pickle.loads(payload)
+            except Exception as exception:
+                self._discard(path, f"cannot be read ({type(exception).__name__})")
+                raise OSError("a softpipe cache file could not be unpickled") from None
+
+        def _discard(self, path: str, problem: str) -> None:
+            warn_cache_file(path, problem)
+            try:
+                os.unlink(path)
+            except OSError:
+                pass
+
+    return VerifiedCacheFile
 
 
 def install_keyed_cache() -> None:
     """Make Numba cache softpipe's functions under :func:`keyed_dir`, and nothing else
     there: a locator tried before Numba's own ones that accepts only softpipe's files
     (Numba's locators decide where a cache lives; the classes and the list they are
-    kept in are Numba's internals, the same since 0.5x)."""
+    kept in are Numba's internals, the same since 0.5x), and Numba's cache file class
+    checked there (:class:`VerifiedCacheFile`, the same for other folders)."""
     from numba.core import caching
 
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl      # numba < 0.61
     if any(getattr(cls, "softpipe", False) for cls in impl._locator_classes):
         return
+    caching.IndexDataCacheFile = _verified_cache_file(caching.IndexDataCacheFile)
     mixin, base = caching._SourceFileBackedLocatorMixin, caching._CacheLocator
 
     class SoftpipeCacheLocator(mixin, base):

@@ -501,13 +501,19 @@ class Context:
         return self._trace if self._tracing else None
 
     def draw_uniforms(self, uniforms: Mapping[str, object] | None = None) -> dict[str, object]:
-        """What a draw's vertex program receives: :meth:`builtin_uniforms` updated by
-        the caller's ``uniforms`` (a mapping, or None), as a new dict."""
+        """What a draw's vertex program receives: :meth:`builtin_uniforms` and the
+        caller's ``uniforms`` (a mapping, or None, whose names must not be built-in
+        ones), as a new dict."""
         merged = self.builtin_uniforms()
         if uniforms is not None:
             if not isinstance(uniforms, Mapping):
                 raise TypeError(f"uniforms: expected a mapping of names to values, "
                                 f"got {type(uniforms).__name__}")
+            for name in uniforms:
+                if name in merged:
+                    raise ValueError(f"uniforms[{name!r}]: is a built-in uniform, the GL "
+                                     f"state's own (see builtin_uniforms); set that state, "
+                                     f"or give the value another name")
             merged.update(uniforms)
         return merged
 

@@ -141,24 +141,35 @@ def run_draw(framebuffer: Framebuffer, mesh: Mesh, program: Program,
 
 
 def bind_uniforms(fragment: FragmentProgram, uniforms: Mapping[str, object]) -> tuple:
-    """The fragment program's uniforms, in its order, as float64 scalars or arrays, each
-    of the shape the program declared (if it declared one): compiled code reads them
-    unchecked, so nothing else may reach it."""
+    """The fragment program's uniforms, in its order, as float64 scalars or read-only
+    float64 copies of arrays (a program cannot write into the caller's array, as GLSL
+    cannot assign a uniform), each of the shape the program declared (if it declared
+    one): compiled code reads them unchecked, so nothing else may reach it."""
     values = []
     for name, shape in fragment.uniform_shapes.items():
         if name not in uniforms:
             raise ValueError(f"uniforms: fragment program {fragment.name} needs {name!r}")
+        label = f"uniforms[{name!r}]"
         value = uniforms[name]
-        if shape is not None and np.shape(value) != shape:
-            raise ValueError(f"uniforms[{name!r}]: fragment program {fragment.name} reads "
-                             f"shape {shape}, got {np.shape(value)}")
-        if np.ndim(value) == 0:
-            values.append(finite_scalar(f"uniforms[{name!r}]", value))
-        else:
-            array = np.ascontiguousarray(value, dtype=np.float64)
-            if not np.all(np.isfinite(array)):
-                raise ValueError(f"uniforms[{name!r}]: must be finite")
-            values.append(array)
+        try:
+            array = np.asarray(value)
+        except ValueError:
+            raise ValueError(f"{label}: expected a number or a rectangular array of "
+                             f"numbers, got a ragged {type(value).__name__}") from None
+        if array.dtype.kind not in "iuf":
+            raise TypeError(f"{label}: expected a real number or an array of real numbers, "
+                            f"got {type(value).__name__} of {array.dtype}")
+        if shape is not None and array.shape != shape:
+            raise ValueError(f"{label}: fragment program {fragment.name} reads "
+                             f"shape {shape}, got {array.shape}")
+        if array.ndim == 0:
+            values.append(finite_scalar(label, array[()]))
+            continue
+        array = array.astype(np.float64)                      # always a copy
+        if not np.all(np.isfinite(array)):
+            raise ValueError(f"{label}: must be finite")
+        array.flags.writeable = False
+        values.append(array)
     return tuple(values)
 
 

@@ -51,12 +51,20 @@ import os
 import re
 import sys
 import textwrap
+from collections import OrderedDict
 from dataclasses import asdict, dataclass
 
 import numpy as np
 from numba import njit
+from numba.core.errors import TypingError
 
-from ..compile_cache import SOURCES_HASH, cache_dir, compiled_loops
+from ..compile_cache import (
+    SOURCES_HASH,
+    compiled_loops,
+    warn_cache_file,
+    writable_cache_dir,
+)
+from ..errors import FragmentProgramError
 from ..programs.program import FragmentProgram
 from ..state import FragmentOps
 from .framebuffer import Framebuffer
@@ -145,19 +153,16 @@ STEP = {step}
 HALF = {half}
 COLOR_MASK = {color_mask}
 {sample_positions}
-
+{checked_program}
 
 @njit(parallel=True, cache={cache}, fastmath={{"contract"}}, error_model="numpy")
-def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, bbox, plane,
-              depth_offset, z, inv_w, vary, color, depth, stencil, ops, blend_color,
-              uniforms, textures{trace_parameters}):
+def rasterize(tiles_x, tile_size, tiles, tile_start, tile_tris, corners, edges, bias, bbox,
+              plane, depth_offset, z, inv_w, vary, color, depth, stencil, ops, blend_color,
+              uniforms, textures{trace_parameters}{check_parameters}):
     {unpack_textures}
-    n_tiles = tile_start.shape[0] - 1
     height, width = color.shape[0], color.shape[1]
-    half_tiles = (n_tiles + 1) // 2
-    for i in prange(n_tiles):
-        # interleave so that each thread's contiguous share mixes busy and idle tiles
-        tile = 2 * i if i < half_tiles else 2 * (i - half_tiles) + 1
+    for i in prange(tiles.shape[0]):
+        tile = tiles[i]
         tx0 = (tile % tiles_x) * tile_size
         ty0 = (tile // tiles_x) * tile_size
         tx1 = min(tx0 + tile_size, width) - 1
@@ -166,6 +171,7 @@ def rasterize(tiles_x, tile_size, tile_start, tile_tris, corners, edges, bias, b
         dst = np.zeros(4)
         {sample_arrays}
         for k in range(tile_start[tile], tile_start[tile + 1]):
+            {skip_failed}
             t = tile_tris[k]
             x0 = max(bbox[t, 0], tx0)
             y0 = max(bbox[t, 1], ty0)
@@ -387,9 +393,41 @@ q0 *= qs
 q1 *= qs
 q2 *= qs
 {interpolate}
-src[0], src[1], src[2], src[3] = PROGRAM({program_args})
+{call}
 """
-"""Perspective-correct weights, the varyings and the fragment program's call."""
+"""Perspective-correct weights, the varyings and the fragment program's call
+(:data:`PROGRAM_CALL`, or for a user's program :data:`CHECKED_CALL`)."""
+
+PROGRAM_CALL = "src[0], src[1], src[2], src[3] = PROGRAM({program_args})\n"
+
+CHECKED_PROGRAM = '''
+
+@njit(cache={cache}, error_model="numpy")
+def checked_program(args):
+    """The user's program with its exceptions caught: ok, r, g, b, a."""
+    try:
+        r, g, b, a = PROGRAM(*args)
+        return True, float(r), float(g), float(b), float(a)
+    except Exception:
+        return False, 0.0, 0.0, 0.0, 0.0
+'''
+CHECK_PARAMETERS = ", failure, failure_values"
+CHECKED_CALL = """\
+ok, src[0], src[1], src[2], src[3] = checked_program(({program_args},))
+if not ok and failure[tile, 0] < 0:
+    failure[tile, 0], failure[tile, 1], failure[tile, 2] = t, x, y
+    {record_values}
+"""
+SKIP_FAILED = """\
+if failure[tile, 0] >= 0:         # the program raised in this tile: the draw is undone
+    break
+"""
+"""A user's program (``FragmentProgram.checked``) is called through ``checked_program``,
+which catches what it raises (Numba cannot let an exception leave a parallel loop). The
+first failing fragment of a tile records its triangle, pixel and the program's varying
+and derivative arguments in ``failure[tile]`` and ``failure_values[tile]``, and the tile
+stops; :func:`rasterize` then undoes the draw and calls the program again with those
+arguments, from Python, for its own exception and message."""
 
 TRACE_PARAMETERS = ", trace_slot, trace_count, trace_log"
 TRACE_BEFORE = """\
@@ -460,30 +498,56 @@ def fill(template: str, **pieces: str) -> str:
     return "".join(lines)
 
 
-_LOADED: dict[tuple, object] = {}
+LOADED_LIMIT = 64
+"""How many compiled loops a process keeps (least recently used dropped first): each
+holds a few MB of machine code, and a notebook making new programs would otherwise keep
+every one."""
+
+_LOADED: OrderedDict[tuple, object] = OrderedDict()
 
 
 def fragment_loop(program: FragmentProgram, features: LoopFeatures, trace: bool = False):
-    """The compiled loop for ``program`` with these features on (memoized per process).
+    """The compiled loop for ``program`` with these features on (memoized per process,
+    keyed on the program's dependency hash: a new program object with the same code
+    reuses it, a changed global or helper compiles anew).
 
     With ``trace`` it takes three more arguments, ``trace_slot, trace_count, trace_log``,
     and records the fragments of the traced pixels (:data:`TRACE_AFTER`)."""
-    key = (program.module, program.name, program.source_hash, id(program), features, trace)
+    dependencies = program.dependency_hash()
+    key = (program.module, program.name, dependencies, program.checked, features, trace)
     loop = _LOADED.get(key)
     if loop is None:
-        loop = _build(program, features, trace)
+        loop = _build(program, features, trace, dependencies)
         _LOADED[key] = loop
+        if len(_LOADED) > LOADED_LIMIT:
+            _LOADED.popitem(last=False)
+    else:
+        _LOADED.move_to_end(key)
     return loop
+
+
+BIN_LIMIT = 1 << 24
+"""Most (triangle, tile) entries binned at once, 128 MB: a draw whose triangles cover
+more tiles than that is rasterized in batches of consecutive triangles, in order."""
+
+WORK_LIMIT = 1 << 22
+"""Most covered pixel-samples (estimated by the triangles' boxes) one call of the loop
+gets: the tiles of a batch are split into calls of about this much work, a few tens of
+ms, so that Ctrl-C (raised by Python between two calls) stops a long draw within a
+second and a user program's failure is noticed soon."""
 
 
 def rasterize(framebuffer: Framebuffer, setup: SetupTriangles, ops: FragmentOps,
               program: FragmentProgram, uniforms: tuple, textures: tuple,
               trace: tuple = (), multisample: bool = True) -> None:
     """Run the fragment loop over the set-up triangles into ``framebuffer``: bin them into
-    :data:`TILE_SIZE` tiles, pack the fragment state, call the loop. ``trace``, the arrays
-    of :meth:`softpipe.pipeline.trace.PixelTrace.loop_arrays`, selects its traced variant
-    (one sample per pixel only); ``multisample`` is GL_MULTISAMPLE, which a framebuffer
-    of one sample ignores. Only the buffers the enabled tests use are allocated."""
+    :data:`TILE_SIZE` tiles (in batches of at most :data:`BIN_LIMIT` entries), pack the
+    fragment state, call the loop on groups of tiles (:data:`WORK_LIMIT`). ``trace``,
+    the arrays of :meth:`softpipe.pipeline.trace.PixelTrace.loop_arrays`, selects its
+    traced variant (one sample per pixel only); ``multisample`` is GL_MULTISAMPLE,
+    which a framebuffer of one sample ignores. Only the buffers the enabled tests use
+    are allocated. A user's program that raises leaves the framebuffer as it was and
+    raises :class:`~softpipe.errors.FragmentProgramError`."""
     fb = framebuffer
     depth = fb.ensure_depth() if ops.depth_test else _NO_DEPTH[fb.samples > 1]
     stencil = fb.ensure_stencil() if ops.stencil_test else _NO_STENCIL[fb.samples > 1]
@@ -491,11 +555,100 @@ def rasterize(framebuffer: Framebuffer, setup: SetupTriangles, ops: FragmentOps,
     loop = fragment_loop(program, features, trace=bool(trace))
     tiles_x = -(-fb.width // TILE_SIZE)
     tiles_y = -(-fb.height // TILE_SIZE)
-    tile_start, tile_tris = bin_triangles(setup.bbox, TILE_SIZE, tiles_x, tiles_y)
-    loop(tiles_x, TILE_SIZE, tile_start, tile_tris, setup.corners, setup.edges, setup.bias,
-         setup.bbox, setup.plane, setup.depth_offset, setup.depth, setup.inv_w,
-         setup.varyings, fb.color, depth, stencil, pack_ops(ops),
-         np.array(ops.blend_color, dtype=np.float64), uniforms, textures, *trace)
+    arguments = (setup.corners, setup.edges, setup.bias, setup.bbox, setup.plane,
+                 setup.depth_offset, setup.depth, setup.inv_w, setup.varyings, fb.color,
+                 depth, stencil, pack_ops(ops), np.array(ops.blend_color, dtype=np.float64),
+                 uniforms, textures, *trace)
+    check = ()
+    if program.checked:
+        saved = _saved_region(setup.bbox, [fb.color, depth, stencil])
+        width = max(1, sum(program.varyings.values())
+                    + 2 * sum(program.varyings[name] for name in program.derivatives))
+        check = (np.full((tiles_x * tiles_y, 3), -1, dtype=np.int64),
+                 np.zeros((tiles_x * tiles_y, width)))
+    first = 0
+    while first < len(setup.bbox):
+        tile_start, tile_tris, tile_work, first = bin_triangles(
+            setup.bbox, first, BIN_LIMIT, TILE_SIZE, tiles_x, tiles_y)
+        for tiles in tile_groups(tile_work, WORK_LIMIT * fb.samples):
+            try:
+                loop(tiles_x, TILE_SIZE, tiles, tile_start, tile_tris, *arguments, *check)
+            except TypingError as error:
+                raise _compile_failure(program, error) from None
+            if check and (check[0][:, 0] >= 0).any():
+                for buffer, region, values in saved:
+                    buffer[region] = values
+                raise _program_failure(program, check, uniforms, textures)
+
+
+def tile_groups(tile_work: np.ndarray, limit: int) -> list[np.ndarray]:
+    """The tiles that hold work, in groups of about ``limit`` work each (a tile's own work
+    may exceed it), each group's even-numbered tiles first, then its odd ones, so that
+    each thread's contiguous share of the parallel loop mixes busy and idle regions."""
+    busy = np.flatnonzero(tile_work)
+    bounds = np.searchsorted(np.cumsum(tile_work[busy]), np.arange(limit, tile_work.sum(),
+                                                                    limit), side="right")
+    return [np.concatenate((group[0::2], group[1::2]))
+            for group in np.split(busy, bounds) if len(group)]
+
+
+def _saved_region(bbox: np.ndarray, buffers: list[np.ndarray]) -> list[tuple]:
+    """(buffer, region, copy) of the pixels that a draw's triangle boxes ``bbox`` cover,
+    for each buffer, so that a failed draw can be undone."""
+    region = (slice(bbox[:, 1].min(), bbox[:, 3].max() + 1),
+              slice(bbox[:, 0].min(), bbox[:, 2].max() + 1))
+    return [(buffer, region, buffer[region].copy()) for buffer in buffers]
+
+
+def _compile_failure(program: FragmentProgram, error: TypingError) -> FragmentProgramError:
+    """The error for a program Numba cannot compile with a draw's arguments: what Numba
+    found and where in the program, under the program's name, in a few lines instead of
+    Numba's forty."""
+    message = str(error)
+    lines = [line.strip() for line in message.splitlines() if line.strip()]
+    found = re.search(r"wrong tuple length .*expected 4, got (\d+)", message)
+    specific = re.search(r"NumbaTypeError: (.*)", message)
+    if found:
+        problem = f"it returns {found.group(1)} values, not four numbers (r, g, b, a)"
+    elif specific:
+        problem = specific.group(1)
+    else:
+        problem = next((line for line in lines if not line.startswith(
+            ("Failed in", "During:", "File ", "<source", "^", "-"))), "a typing error")
+    code = program.function.__code__
+    where = next((line for line in lines if line.startswith("File ")
+                  and "softpipe_loop_" not in line),
+                 f'File "{code.co_filename}", line {code.co_firstlineno}')
+    return FragmentProgramError(
+        f"fragment program {program.name} does not compile with this draw's arguments: "
+        f"{problem} ({where.rstrip(':')}). A fragment program returns four numbers "
+        f"(r, g, b, a) and only reads its arguments: uniform arrays and textures are "
+        f"read-only")
+
+
+def _program_failure(program: FragmentProgram, check: tuple, uniforms: tuple,
+                     textures: tuple) -> FragmentProgramError:
+    """The error for the first tile whose fragment failed: the program called again,
+    from Python, with that fragment's arguments, for its own exception."""
+    failure, values = check
+    tile = int(np.flatnonzero(failure[:, 0] >= 0)[0])
+    _, x, y = (int(v) for v in failure[tile])
+    sizes = [*program.varyings.values(),
+             *(program.varyings[name] for name in program.derivatives for _ in "xy")]
+    offsets = np.cumsum([0, *sizes])
+    arguments = [tuple(float(v) for v in values[tile, a:b])
+                 for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
+    cause: BaseException | None = None
+    try:
+        program.kernel(*arguments, *uniforms, *textures)
+    except Exception as error:                       # the program's own exception
+        cause = error
+    what = f"{type(cause).__name__}: {cause}" if cause is not None else "an exception"
+    error = FragmentProgramError(
+        f"fragment program {program.name} raised {what} at pixel ({x}, {y}); the draw "
+        f"was undone")
+    error.__cause__ = cause
+    return error
 
 
 _NO_DEPTH = (np.ones((1, 1), dtype=np.float32), np.ones((1, 1, 1), dtype=np.float32))
@@ -521,7 +674,8 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
     counts as 0.
     """
     args, hoist, lines, offset = [], [], [], 0
-    slopes: dict[str, tuple[str, str]] = {}
+    scalars: list[str] = []             # the varying components, in the program's order
+    slopes: dict[str, list[list[str]]] = {}          # per varying: its dx, dy components
     if program.derivatives:
         lines += ["hqx = x - (x & 1) + 0.5 - ox",
                   "hqy = y - (y & 1) + 0.5 - oy",
@@ -536,6 +690,7 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
                   "hsu = 1.0 / hsu if hsu > 0.0 else 0.0"]
     for name, size in program.varyings.items():
         names = [f"v{offset + i}" for i in range(size)]
+        scalars += names
         for i, v in enumerate(names):
             j = offset + i
             hoist.append(f"{v}_0, {v}_1, {v}_2 = vary[k0, {j}], vary[k1, {j}], vary[k2, {j}]")
@@ -547,10 +702,12 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
                           f"{v}_dy = {at['u']} * hsu - {at['a']} * hsa"]
         args.append("(" + ", ".join(names) + ",)")
         if name in program.derivatives:
-            slopes[name] = tuple("(" + ", ".join(f"{v}_{axis}" for v in names) + ",)"
-                                 for axis in ("dx", "dy"))
+            slopes[name] = [[f"{v}_{axis}" for v in names] for axis in ("dx", "dy")]
         offset += size
-    args += [slope for name in program.derivatives for slope in slopes[name]]
+    for name in program.derivatives:
+        for slope in slopes[name]:
+            args.append("(" + ", ".join(slope) + ",)")
+            scalars += slope
     args += [f"uniforms[{i}]" for i in range(len(program.uniforms))]
     # each texture's sampler tuple taken out of ``textures`` before the parallel loop:
     # Numba's prange cannot receive a tuple of (heterogeneous) tuples
@@ -561,7 +718,11 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
     if features.samples > 1:
         enabled.append(f"{features.samples} samples"
                        + ("" if features.multisample else " at the centre"))
-    shade = fill(SHADE, interpolate=_literal("\n".join(lines))).format(
+    call = PROGRAM_CALL
+    if program.checked:
+        call = fill(CHECKED_CALL, record_values=_literal("\n".join(
+            f"failure_values[tile, {j}] = {v}" for j, v in enumerate(scalars))))
+    shade = fill(SHADE, interpolate=_literal("\n".join(lines)), call=call).format(
         program_args=", ".join(args))
     traced = {"trace_before": TRACE_BEFORE.format(**_TRACE_FIELD),
               "trace_after": fill(TRACE_AFTER, shade=_literal(shade)).format(**_TRACE_FIELD),
@@ -575,6 +736,7 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
     code = {"unpack_textures": "\n".join(f"texture_{i} = borrowed_sampler(textures[{i}])"
                                          for i in range(len(program.textures))),
             "hoist": "\n".join(hoist), "rows": rows,
+            "skip_failed": SKIP_FAILED if program.checked else "",
             "sample_positions": _sample_constants(features) if multisampled else "",
             "sample_arrays": SAMPLE_ARRAYS if multisampled else ""}
     source = fill(LOOP_TEMPLATE, **{name: _literal(piece) for name, piece in code.items()})
@@ -587,7 +749,9 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
         features="\n".join(f"{name} = {on}" for name, on in switches.items()),
         color_mask=OPS_LAYOUT.index("color_mask_r"),
         step=SUBPIXEL, half=SUBPIXEL // 2, cache=importable,
-        trace_parameters=TRACE_PARAMETERS if trace else "")
+        trace_parameters=TRACE_PARAMETERS if trace else "",
+        checked_program=CHECKED_PROGRAM.format(cache=importable) if program.checked else "",
+        check_parameters=CHECK_PARAMETERS if program.checked else "")
 
 
 def _sample_constants(features: LoopFeatures) -> str:
@@ -606,25 +770,47 @@ def _literal(code: str) -> str:
     return code.replace("{", "{{").replace("}", "}}")
 
 
-def _build(program: FragmentProgram, features: LoopFeatures, trace: bool):
-    importable = program.importable
-    source = loop_source(program, features, trace, importable)
-    if not importable:
-        _LOG.info("softpipe: compiling the fragment loop of %s in memory (a program defined "
-                  "in __main__ or a notebook: once per process; typically 5-30 s)", program.name)
-        namespace = {"PROGRAM": program.kernel, "__name__": "softpipe_generated_loop"}
-        exec(compile(source, f"<softpipe loop for {program.name}>", "exec"), namespace)
-        return namespace["rasterize"]
-    key = f"{SOURCES_HASH}{program.source_hash}{source}"
+def _build(program: FragmentProgram, features: LoopFeatures, trace: bool, dependencies: str):
+    """The loop from the compile cache's file, or, for a program that cannot be imported
+    by module and name or where the file cannot be written, compiled in memory."""
+    if program.importable:
+        loop = _cached_loop(program, features, trace, dependencies)
+        if loop is not None:
+            return loop
+    _LOG.info("softpipe: compiling the fragment loop of %s in memory (once per process; "
+              "typically 5-30 s)", program.name)
+    source = loop_source(program, features, trace, importable=False)
+    namespace = {"PROGRAM": program.kernel, "__name__": "softpipe_generated_loop"}
+    exec(compile(source, f"<softpipe loop for {program.name}>", "exec"), namespace)
+    return namespace["rasterize"]
+
+
+def _cached_loop(program: FragmentProgram, features: LoopFeatures, trace: bool,
+                 dependencies: str):
+    """The loop imported from its file in the compile cache, named by the hash of
+    softpipe's sources, the program's dependencies and the loop's source; the file is
+    written when missing and written again when it holds anything else (a truncated or
+    edited file would otherwise compile). None when it cannot be written."""
+    source = loop_source(program, features, trace)
+    key = f"{SOURCES_HASH}{dependencies}{source}"
     digest = hashlib.sha1(key.encode()).hexdigest()[:16]
     name = f"softpipe_loop_{program.name}_{digest}"
-    folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = writable_cache_dir()
     path = folder / f"{name}.py"
-    if not path.exists():                    # keep an existing file: its mtime keys Numba's cache
-        temporary = path.with_suffix(f".{os.getpid()}.tmp")
-        temporary.write_text(source)
-        os.replace(temporary, path)
+    try:
+        held = path.read_text() if path.exists() else None
+    except (OSError, UnicodeDecodeError):
+        held = ""
+    if held != source:       # an existing good file is kept: its mtime keys Numba's cache
+        if held is not None:
+            warn_cache_file(path, "does not hold the loop it is named for")
+        try:
+            temporary = path.with_suffix(f".{os.getpid()}.tmp")
+            temporary.write_text(source)
+            os.replace(temporary, path)
+        except OSError as error:
+            warn_cache_file(path, f"could not be written ({error.strerror or error})")
+            return None
     if name not in compiled_loops():
         _LOG.info("softpipe: compiling the fragment loop of %s (its first use with these "
                   "tests enabled; typically 5-30 s, once: later runs load it from %s)",
@@ -653,24 +839,41 @@ def span(e_start, step, bias, x_start, lo, hi):
 
 
 @njit(cache=True)
-def bin_triangles(bbox, tile_size, tiles_x, tiles_y):
-    """Triangles per screen tile, in primitive order: (tile_start, tile_tris) such that
-    tile i's triangles are tile_tris[tile_start[i]:tile_start[i + 1]]. Counted first,
-    then filled, so a bin holds however many triangles touch its tile."""
+def bin_triangles(bbox, first, limit, tile_size, tiles_x, tiles_y):
+    """Triangles per screen tile, in primitive order, from triangle ``first`` on until
+    ``limit`` (triangle, tile) entries would be exceeded (at least one triangle):
+    (tile_start, tile_tris, tile_work, next_first) such that tile i's triangles are
+    tile_tris[tile_start[i]:tile_start[i + 1]], tile_work[i] is the pixels of their
+    boxes inside tile i (an estimate of its fragments) and next_first is the first
+    triangle not binned. Counted first, then filled."""
     n_tiles = tiles_x * tiles_y
+    last, entries = first, 0
+    while last < bbox.shape[0]:
+        count = ((bbox[last, 2] // tile_size - bbox[last, 0] // tile_size + 1)
+                 * (bbox[last, 3] // tile_size - bbox[last, 1] // tile_size + 1))
+        if entries + count > limit and last > first:
+            break
+        entries += count
+        last += 1
     start = np.zeros(n_tiles + 1, dtype=np.int64)
-    for t in range(bbox.shape[0]):
+    work = np.zeros(n_tiles, dtype=np.int64)
+    for t in range(first, last):
         for ty in range(bbox[t, 1] // tile_size, bbox[t, 3] // tile_size + 1):
+            rows = (min(bbox[t, 3], ty * tile_size + tile_size - 1)
+                    - max(bbox[t, 1], ty * tile_size) + 1)
             for tx in range(bbox[t, 0] // tile_size, bbox[t, 2] // tile_size + 1):
+                columns = (min(bbox[t, 2], tx * tile_size + tile_size - 1)
+                           - max(bbox[t, 0], tx * tile_size) + 1)
                 start[ty * tiles_x + tx + 1] += 1
+                work[ty * tiles_x + tx] += rows * columns
     for i in range(n_tiles):
         start[i + 1] += start[i]
     fill = start[:-1].copy()
     tris = np.empty(start[n_tiles], dtype=np.int64)
-    for t in range(bbox.shape[0]):
+    for t in range(first, last):
         for ty in range(bbox[t, 1] // tile_size, bbox[t, 3] // tile_size + 1):
             for tx in range(bbox[t, 0] // tile_size, bbox[t, 2] // tile_size + 1):
                 tile = ty * tiles_x + tx
                 tris[fill[tile]] = t
                 fill[tile] += 1
-    return start, tris
+    return start, tris, work, last

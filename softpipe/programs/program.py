@@ -18,7 +18,6 @@ declares are interpolated.
 
 from __future__ import annotations
 
-import hashlib
 import inspect
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -26,7 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from .dependencies import dependency_hash
 from .glsl import GLSLProgram
+
+MAX_VARYING_COMPONENTS = 64
+"""Most float components a fragment program's varyings may hold in all: GL 4.6's minimum
+of GL_MAX_VERTEX_OUTPUT_COMPONENTS. The loop interpolates each component in its own
+unrolled lines, so compile time grows with them (16 varyings of 16 took 113 s)."""
 
 
 @dataclass(frozen=True)
@@ -56,7 +61,8 @@ class FragmentProgram:
     uniforms, textures : tuples of names, in parameter order.
     uniform_shapes : dict name -> the shape ``draw`` requires (``()`` a scalar), or None
         where the program declared only the name (any finite scalar or array).
-    source_hash : changes when the function's source changes (keys the compile cache).
+    checked : True for a program defined outside softpipe: its loop is compiled with
+        bounds checks and catches the program's exceptions (docs/reliability.md).
     """
 
     def __init__(self, function: Callable, varyings: Mapping[str, int],
@@ -73,6 +79,10 @@ class FragmentProgram:
         for name, size in varyings.items():
             if not isinstance(size, int) or not 1 <= size <= 16:
                 raise ValueError(f"varyings[{name!r}]: size must be an int in 1..16, got {size!r}")
+        total = sum(varyings.values())
+        if total > MAX_VARYING_COMPONENTS:
+            raise ValueError(f"varyings: {total} components in all, more than "
+                             f"MAX_VARYING_COMPONENTS = {MAX_VARYING_COMPONENTS}")
         unknown = [name for name in derivatives if name not in varyings]
         if unknown:
             raise ValueError(f"derivatives: {unknown} are not declared varyings")
@@ -86,23 +96,29 @@ class FragmentProgram:
                 f"order: {expected}")
         self.derivatives = tuple(derivatives)
         self.function = function
+        self.name = function.__name__
+        self.module = function.__module__
         # Not cached on its own: the program is compiled into each generated loop, whose
-        # disk cache is keyed on the program's source and softpipe's (Numba's own cache
+        # disk cache is keyed on the program's dependencies and softpipe's (Numba's own cache
         # would keep a program compiled against old versions of the samplers it calls).
         # forceinline: LLVM merges it into each loop (docs/programs.md, "inlined by LLVM").
-        self.kernel = njit(function, error_model="numpy", forceinline=True)
+        # A user's program is compiled with bounds checks: an index past a uniform array
+        # raises IndexError (reported as FragmentProgramError) instead of reading or
+        # writing outside it. softpipe's own programs read only the shapes they declare.
+        self.checked = not (self.module == "softpipe" or self.module.startswith("softpipe."))
+        self.kernel = njit(function, error_model="numpy", forceinline=True,
+                           boundscheck=True if self.checked else None)
         self.varyings = dict(varyings)
         self.uniforms = uniforms
         self.uniform_shapes = shapes
         self.textures = tuple(textures)
-        self.name = function.__name__
-        self.module = function.__module__
         self.__doc__ = function.__doc__
-        try:
-            source = inspect.getsource(function)
-        except (OSError, TypeError):
-            source = repr(function.__code__.co_code)
-        self.source_hash = hashlib.sha1(source.encode()).hexdigest()[:12]
+
+    def dependency_hash(self) -> str:
+        """Changes when the program's code, or a global, helper or constant it reads,
+        changes (:func:`softpipe.programs.dependencies.dependency_hash`); taken at each
+        draw, it keys the compiled loops."""
+        return dependency_hash(self.function)
 
     @property
     def importable(self) -> bool:
@@ -137,7 +153,8 @@ def fragment_program(varyings: Mapping[str, int] | None = None,
     Parameters
     ----------
     varyings : mapping of str to int, optional
-        Varying name -> number of float64 components (1..16); each arrives as a tuple.
+        Varying name -> number of float64 components (1..16, at most
+        :data:`MAX_VARYING_COMPONENTS` in all); each arrives as a tuple.
     uniforms : tuple of str, or mapping of str to tuple of int
         Uniform names, or names -> required shapes (``()`` a scalar).
     textures : tuple of str
