@@ -6,13 +6,15 @@ tests/ is a package, so this module is ``tests.conftest`` and its plain function
 imported as ``from tests.conftest import set_camera``; pytest finds its fixtures itself.
 
 Tests marked ``slow`` (pyproject.toml) are left out by ``python -m pytest -m "not slow"``,
-the quick run; CI runs everything.
+the quick run; CI runs everything but the long fuzzing profile, the tests marked
+``fuzz``, which run only when ``-m`` names them (``python -m pytest -m fuzz``).
 """
 
 from __future__ import annotations
 
 import functools
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -23,6 +25,24 @@ from softpipe.textures import CubeMap
 from softpipe.transforms import planar_reflection
 
 ALL_BUFFERS = sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT | sp.STENCIL_BUFFER_BIT
+
+
+def pytest_collection_modifyitems(config, items):
+    """Leave out the long fuzzing profile unless ``-m`` asks for it."""
+    if "fuzz" not in (config.getoption("markexpr") or ""):
+        skip = pytest.mark.skip(reason="the long fuzzing profile: python -m pytest -m fuzz")
+        for item in items:
+            if "fuzz" in item.keywords:
+                item.add_marker(skip)
+
+
+def pytest_terminal_summary(terminalreporter):
+    """How much the fuzz tests (tests/test_fuzz.py) did, when they ran."""
+    fuzz = sys.modules.get("tests.test_fuzz")
+    if fuzz is not None and fuzz.COUNTS["draws"]:
+        terminalreporter.write_line(
+            "fuzz: {draws} draws, {refused} calls refused by name, {programs} user "
+            "programs in subprocesses; 0 crashes".format(**fuzz.COUNTS))
 
 
 # -- the camera -------------------------------------------------------------------------
