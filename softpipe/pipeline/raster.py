@@ -561,7 +561,9 @@ def rasterize(framebuffer: Framebuffer, setup: SetupTriangles, ops: FragmentOps,
                  uniforms, textures, *trace)
     check = ()
     if program.checked:
-        saved = _saved_region(setup.bbox, [fb.color, depth, stencil])
+        written = [(fb.color, features.color_write), (depth, features.depth_write),
+                   (stencil, features.stencil_test)]
+        saved = _saved_region(setup.bbox, [buffer for buffer, used in written if used])
         width = max(1, sum(program.varyings.values())
                     + 2 * sum(program.varyings[name] for name in program.derivatives))
         check = (np.full((tiles_x * tiles_y, 3), -1, dtype=np.int64),
@@ -594,7 +596,8 @@ def tile_groups(tile_work: np.ndarray, limit: int) -> list[np.ndarray]:
 
 def _saved_region(bbox: np.ndarray, buffers: list[np.ndarray]) -> list[tuple]:
     """(buffer, region, copy) of the pixels that a draw's triangle boxes ``bbox`` cover,
-    for each buffer, so that a failed draw can be undone."""
+    for each buffer the draw can write, so that a failed draw can be undone (the price
+    of undoing: a copy of that region while a user's program draws)."""
     region = (slice(bbox[:, 1].min(), bbox[:, 3].max() + 1),
               slice(bbox[:, 0].min(), bbox[:, 2].max() + 1))
     return [(buffer, region, buffer[region].copy()) for buffer in buffers]
