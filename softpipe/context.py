@@ -19,6 +19,8 @@ Matrix calls and the matrices they take:
   ``glMultMatrixf(m)`` reads. The lecture's ``glMultMatrixf((GLfloat*)shadowMat)`` of a
   C array ``GLfloat shadowMat[4][4]`` is ``ctx.mult_matrix(np.ravel(shadowMat))``.
 - ``get_matrix(mode)`` returns the math matrix.
+- A call whose matrix, or whose product with the current matrix, would overflow
+  float64 is refused with a ValueError naming the call, and the matrix is unchanged.
 """
 
 from __future__ import annotations
@@ -41,9 +43,11 @@ from .state import CLEAR_VALUES, FragmentOps, Lighting, Rasterization
 from .validation import (
     boolean,
     enum,
+    finite_matrix,
     finite_scalar,
     finite_vector,
     integer,
+    real_array,
     unit_interval,
 )
 
@@ -406,39 +410,42 @@ class Context:
 
     def mult_matrix(self, m) -> None:
         """glMultMatrixf: a (4, 4) math matrix or 16 floats in GL column-major order."""
-        self._multiply(_matrix_argument(m))
+        self._multiply("mult_matrix", _matrix_argument(m))
 
     def translate(self, x: float, y: float, z: float) -> None:
         """glTranslatef."""
-        self._multiply(transforms.translation(x, y, z))
+        self._multiply("translate", transforms.translation(x, y, z))
 
     def rotate(self, angle_degrees: float, x: float, y: float, z: float) -> None:
         """glRotatef (degrees, right-handed about the normalized axis)."""
-        self._multiply(transforms.rotation(angle_degrees, x, y, z))
+        self._multiply("rotate", transforms.rotation(angle_degrees, x, y, z))
 
     def scale(self, x: float, y: float, z: float) -> None:
         """glScalef."""
-        self._multiply(transforms.scaling(x, y, z))
+        self._multiply("scale", transforms.scaling(x, y, z))
 
     def frustum(self, left, right, bottom, top, near, far) -> None:
         """glFrustum."""
-        self._multiply(transforms.frustum(left, right, bottom, top, near, far))
+        self._multiply("frustum", transforms.frustum(left, right, bottom, top, near, far))
 
     def ortho(self, left, right, bottom, top, near, far) -> None:
         """glOrtho."""
-        self._multiply(transforms.ortho(left, right, bottom, top, near, far))
+        self._multiply("ortho", transforms.ortho(left, right, bottom, top, near, far))
 
     def perspective(self, fovy_degrees, aspect, near, far) -> None:
         """gluPerspective."""
-        self._multiply(transforms.perspective(fovy_degrees, aspect, near, far))
+        self._multiply("perspective", transforms.perspective(fovy_degrees, aspect, near, far))
 
     def look_at(self, eye, center, up) -> None:
         """gluLookAt(eye, center, up), each a 3-vector."""
-        self._multiply(transforms.look_at(eye, center, up))
+        self._multiply("look_at", transforms.look_at(eye, center, up))
 
-    def _multiply(self, m: np.ndarray) -> None:
+    def _multiply(self, call: str, m: np.ndarray) -> None:
+        """M = M @ m, unless that would overflow: then a ValueError naming ``call`` and
+        M unchanged (as a refused GL call leaves the state)."""
         stack = self._stacks[self._matrix_mode]
-        stack[-1] = stack[-1] @ m
+        stack[-1] = finite_matrix(call, _product(stack[-1], m),
+                                  f"{gl.NAMES[self._matrix_mode]} matrix")
 
     # -- drawing --------------------------------------------------------------------
     def builtin_uniforms(self) -> dict[str, object]:
@@ -454,13 +461,17 @@ class Context:
         """
         modelview = self._stacks[gl.MODELVIEW][-1]
         projection = self._stacks[gl.PROJECTION][-1]
+        model_view_proj = finite_matrix("draw", _product(projection, modelview),
+                                        "PROJECTION @ MODELVIEW product")
         linear = modelview[:3, :3]
-        if abs(np.linalg.det(linear)) > 1e-300:
+        with np.errstate(over="ignore"):                # only its size matters here
+            determinant = np.linalg.det(linear)
+        if abs(determinant) > 1e-300:
             normal_matrix = np.linalg.inv(linear).T
         else:                          # singular (a projection matrix on the stack)
             normal_matrix = np.linalg.pinv(linear).T
         return {"modelView": modelview.copy(), "projection": projection.copy(),
-                "modelViewProj": projection @ modelview, "normalMatrix": normal_matrix,
+                "modelViewProj": model_view_proj, "normalMatrix": normal_matrix,
                 "color": self._current_color.copy(), "lighting": self.lighting.snapshot()}
 
     def draw(self, mesh, program: Program | None = None,
@@ -586,14 +597,17 @@ class Context:
         iio.imwrite(path, pixels if alpha else pixels[..., :3])
 
 
+def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b without NumPy's overflow warnings (the caller checks the result)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return a @ b
+
+
 def _matrix_argument(m) -> np.ndarray:
     """A (4, 4) math matrix, or 16 numbers in column-major order, as a math matrix."""
-    try:
-        array = np.asarray(m, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError("m: expected a (4, 4) matrix or 16 numbers") from None
+    array = real_array("m", m).astype(np.float64)
     if array.shape == (4, 4):
-        matrix = array.copy()
+        matrix = array
     elif array.shape == (16,):
         matrix = array.reshape(4, 4).T.copy()
     else:

@@ -4,13 +4,29 @@ Every function returns the *math* matrix, a (4, 4) float64 array acting on colum
 vectors (``clip = P @ MV @ v``), exactly the matrix that the OpenGL 2.1 specification
 (section 2.11.2) and the GLU 1.3 specification print. To hand one to glLoadMatrixf /
 glMultMatrixf, which read 16 floats in column-major order, pass ``m.T.ravel()``.
+
+Every matrix returned is finite: one that finite arguments would overflow (a frustum
+1e-320 wide) is refused with a ValueError naming the function.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
-from .validation import finite_scalar, finite_vector, positive_finite
+from .validation import finite_matrix, finite_scalar, finite_vector, positive_finite
+
+
+def _finite(build):
+    """``build`` with NumPy's overflow warnings off and its matrix checked by
+    :func:`~softpipe.validation.finite_matrix` under the function's name."""
+    @functools.wraps(build)
+    def checked(*args, **kwargs) -> np.ndarray:
+        with np.errstate(over="ignore", invalid="ignore"):
+            matrix = build(*args, **kwargs)
+        return finite_matrix(build.__name__, matrix)
+    return checked
 
 
 def _components(x, y, z) -> np.ndarray:
@@ -62,7 +78,7 @@ def rotation(angle_degrees: float, x: float, y: float, z: float) -> np.ndarray:
     ----------
     angle_degrees : float
     x, y, z : float
-        The axis, any nonzero length.
+        The axis, any nonzero length (1e308 and 5e-324 included).
 
     Returns
     -------
@@ -70,11 +86,9 @@ def rotation(angle_degrees: float, x: float, y: float, z: float) -> np.ndarray:
         The math matrix (column vectors).
     """
     angle = np.radians(finite_scalar("angle_degrees", angle_degrees))
-    axis = _components(x, y, z)
-    length = np.linalg.norm(axis)
-    if length == 0.0:
+    u = _direction(_components(x, y, z))
+    if u is None:
         raise ValueError("axis: the rotation axis (x, y, z) must not be the zero vector")
-    u = axis / length
     cross = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
     outer = np.outer(u, u)
     m = np.eye(4)
@@ -82,6 +96,7 @@ def rotation(angle_degrees: float, x: float, y: float, z: float) -> np.ndarray:
     return m
 
 
+@_finite
 def frustum(left: float, right: float, bottom: float, top: float,
             near: float, far: float) -> np.ndarray:
     """glFrustum: the perspective projection onto the near plane (GL 2.1 eq. 2.8).
@@ -111,6 +126,7 @@ def frustum(left: float, right: float, bottom: float, top: float,
     ], dtype=np.float64)
 
 
+@_finite
 def ortho(left: float, right: float, bottom: float, top: float,
           near: float, far: float) -> np.ndarray:
     """glOrtho: the parallel projection of the box onto [-1, 1]^3 (GL 2.1 eq. 2.9).
@@ -139,6 +155,7 @@ def ortho(left: float, right: float, bottom: float, top: float,
     ], dtype=np.float64)
 
 
+@_finite
 def perspective(fovy_degrees: float, aspect: float, near: float, far: float) -> np.ndarray:
     """gluPerspective: f = cot(fovy / 2); diag(f / aspect, f, ...) (GLU 1.3, 4.1).
 
@@ -172,6 +189,7 @@ def perspective(fovy_degrees: float, aspect: float, near: float, far: float) -> 
     ], dtype=np.float64)
 
 
+@_finite
 def look_at(eye, center, up) -> np.ndarray:
     """gluLookAt: rows s, u, -f with f = normalize(center - eye), s = f x up, u = s x f,
     then a translation by -eye (GLU 1.3, 4.3; s is normalized as Mesa's GLU does).
@@ -189,13 +207,12 @@ def look_at(eye, center, up) -> np.ndarray:
         The math matrix (column vectors).
     """
     eye = finite_vector("eye", eye, 3)
-    f = finite_vector("center", center, 3) - eye
-    up = finite_vector("up", up, 3)
-    if np.linalg.norm(f) == 0.0:
+    f = _direction(finite_vector("center", center, 3) - eye)
+    up = _direction(finite_vector("up", up, 3))
+    if f is None:
         raise ValueError("center: must differ from eye")
-    f = f / np.linalg.norm(f)
-    s = np.cross(f, up)
-    if np.linalg.norm(s) <= 1e-12 * np.linalg.norm(up):
+    s = np.zeros(3) if up is None else np.cross(f, up)
+    if np.linalg.norm(s) <= 1e-12:
         raise ValueError("up: must not be parallel to the viewing direction")
     s = s / np.linalg.norm(s)
     u = np.cross(s, f)
@@ -204,6 +221,7 @@ def look_at(eye, center, up) -> np.ndarray:
     return m @ translation(*(-eye))
 
 
+@_finite
 def planar_reflection(normal, point) -> np.ndarray:
     """The mirror matrix of the plane through ``point`` with ``normal`` (Sík tükröződés):
 
@@ -233,6 +251,7 @@ def planar_reflection(normal, point) -> np.ndarray:
     return m
 
 
+@_finite
 def planar_reflection_by_rotation(normal, point) -> np.ndarray:
     """The lecture's construction M = F^-1 S(1, -1, 1) F with F = R(n, (0, 1, 0)) T(-p):
     translate p to the origin, rotate n onto +y (about n x y by arccos(n . y)), mirror y.
@@ -268,6 +287,7 @@ def planar_reflection_by_rotation(normal, point) -> np.ndarray:
     return np.linalg.inv(f) @ scaling(1.0, -1.0, 1.0) @ f
 
 
+@_finite
 def projected_shadow(plane, light) -> np.ndarray:
     """The matrix projecting points from ``light`` onto ``plane`` (Vetített árnyék).
 
@@ -300,8 +320,22 @@ def projected_shadow(plane, light) -> np.ndarray:
 
 
 def _unit_vector(name: str, value) -> np.ndarray:
-    v = finite_vector(name, value, 3)
-    length = np.linalg.norm(v)
-    if length == 0.0:
+    u = _direction(finite_vector(name, value, 3))
+    if u is None:
         raise ValueError(f"{name}: must not be the zero vector")
+    return u
+
+
+def _direction(v: np.ndarray) -> np.ndarray | None:
+    """v / |v|, or None for the zero vector. Where |v| would overflow (1e308) or lose
+    the squares of its components to underflow (1e-200), v is first divided by its
+    largest |v_i|; other vectors are divided by |v| directly, as they always were."""
+    with np.errstate(over="ignore"):
+        length = np.linalg.norm(v)
+    if not 1e-150 < length < np.inf:
+        largest = np.abs(v).max()
+        if largest == 0.0:
+            return None
+        v = v / largest
+        length = np.linalg.norm(v)
     return v / length

@@ -13,9 +13,17 @@ import numpy as np
 from .constants import NAMES
 
 
+def _is_real(kind: type) -> bool:
+    """True for Python and NumPy ints and floats. Bools, complex numbers, strings and
+    Decimals are not: NumPy would turn True into 1.0 and "0.5" into 0.5, and drop an
+    imaginary part, where GL's calls take only numbers."""
+    return (issubclass(kind, (int, float, np.integer, np.floating))
+            and not issubclass(kind, (bool, np.bool_)))
+
+
 def finite_scalar(name: str, value) -> float:
     """``value`` as a finite float, else TypeError/ValueError naming ``name``."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+    if not _is_real(type(value)):
         raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
     try:
         value = float(value)
@@ -71,15 +79,42 @@ def enum(name: str, value, allowed: Iterable[int]) -> int:
     return int(value)
 
 
+def real_array(name: str, value) -> np.ndarray:
+    """``value`` as an array of ints or floats, any shape, else TypeError naming ``name``.
+
+    An ndarray is returned as it is if its dtype is an integer or float one; a sequence
+    is checked item by item (:func:`_is_real`), so a bool, string, Decimal or complex
+    number among numbers is refused instead of converted.
+    """
+    if not isinstance(value, np.ndarray):
+        try:
+            items = np.asarray(value, dtype=object)
+        except (TypeError, ValueError):
+            raise TypeError(f"{name}: expected an array of numbers, "
+                            f"got {type(value).__name__}") from None
+        for kind in set(map(type, items.flat)):
+            if issubclass(kind, np.ndarray):            # 0-d arrays among numbers
+                kind = next((item.dtype.type for item in items.flat if isinstance(
+                    item, np.ndarray) and item.dtype.kind not in "iuf"), float)
+            if not _is_real(kind):
+                raise TypeError(f"{name}: expected real numbers, got {kind.__name__}")
+        value = np.asarray(value)
+        if value.dtype == object:                       # ints beyond int64
+            try:
+                value = value.astype(np.float64)
+            except OverflowError:                       # an int beyond float64
+                raise ValueError(f"{name}: must be finite, got an integer beyond "
+                                 "float64") from None
+    if value.dtype.kind not in "iuf":
+        raise TypeError(f"{name}: expected real numbers, got dtype {value.dtype}")
+    return value
+
+
 def finite_vector(name: str, value, size: int | tuple[int, ...]) -> np.ndarray:
-    """``value`` as a finite float64 vector of ``size`` (or one of the sizes) entries."""
+    """``value`` as a new finite float64 vector of ``size`` (or one of the sizes) entries:
+    a copy, so that state set from an array does not change when the caller's does."""
     sizes = (size,) if isinstance(size, int) else size
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except OverflowError:                               # an int beyond float64
-        raise ValueError(f"{name}: must be finite, got {value!r}") from None
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}: expected {sizes} numbers, got {value!r}") from None
+    array = real_array(name, value).astype(np.float64)
     if array.ndim != 1 or array.shape[0] not in sizes:
         raise ValueError(f"{name}: expected {' or '.join(map(str, sizes))} numbers, "
                          f"got shape {array.shape}")
@@ -88,21 +123,26 @@ def finite_vector(name: str, value, size: int | tuple[int, ...]) -> np.ndarray:
     return array
 
 
+def finite_matrix(name: str, matrix: np.ndarray, what: str = "matrix") -> np.ndarray:
+    """``matrix`` if every entry is finite, else a ValueError naming ``name``: finite
+    arguments can still overflow float64 (a frustum 1e-320 wide divides by 1e-320, a
+    product of two 1e200 scales is 1e400), and an inf or NaN entry would reach every
+    vertex of every later draw."""
+    if not np.all(np.isfinite(matrix)):
+        raise ValueError(f"{name}: the {what} would overflow float64 (an entry beyond "
+                         f"{np.finfo(np.float64).max:.3g} or NaN)")
+    return matrix
+
+
 def float_array(name: str, value, shape: tuple) -> np.ndarray:
-    """``value`` as a finite float array whose shape matches ``shape``.
+    """``value`` as a finite int or float array whose shape matches ``shape`` (not copied).
 
     ``shape`` entries are an int (that exact size), a tuple of ints (one of those
     sizes) or None (any size).
     """
-    if not isinstance(value, np.ndarray):
-        try:
-            value = np.asarray(value)
-        except (TypeError, ValueError):
-            raise TypeError(f"{name}: expected an array, got {type(value).__name__}") from None
-    if not (np.issubdtype(value.dtype, np.floating) or np.issubdtype(value.dtype, np.integer)):
-        raise TypeError(f"{name}: expected a float array, got dtype {value.dtype}")
+    value = real_array(name, value)
     _check_shape(name, value.shape, shape)
-    if np.issubdtype(value.dtype, np.floating) and not np.all(np.isfinite(value)):
+    if value.dtype.kind == "f" and not np.all(np.isfinite(value)):
         raise ValueError(f"{name}: contains NaN or infinite values")
     return value
 

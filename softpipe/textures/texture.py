@@ -33,7 +33,7 @@ from ..constants import (
     REPEAT,
     WRAP_MODES,
 )
-from ..validation import enum
+from ..validation import enum, real_array
 from .sampling import cube_face, sample_face
 
 MIPMAPPED = tuple(f for f in MIN_FILTERS if f not in (NEAREST, LINEAR))
@@ -238,9 +238,7 @@ def latlong_texture(image: ArrayLike, min_filter: int = LINEAR,
 
 def _points(name: str, value, size: int) -> np.ndarray:
     """(N, size) float64 points; NaN and inf pass (the samplers define them)."""
-    array = np.asarray(value)
-    if not (np.issubdtype(array.dtype, np.floating) or np.issubdtype(array.dtype, np.integer)):
-        raise TypeError(f"{name}: expected numbers, got dtype {array.dtype}")
+    array = real_array(name, value)
     if array.ndim != 2 or array.shape[1] != size:
         raise ValueError(f"{name}: expected shape (N, {size}), got {array.shape}")
     return np.ascontiguousarray(array, dtype=np.float64)
@@ -249,7 +247,7 @@ def _points(name: str, value, size: int) -> np.ndarray:
 def _lods(lod, n: int) -> np.ndarray:
     if lod is None:
         return np.zeros(n)
-    lods = np.asarray(lod, dtype=np.float64)
+    lods = real_array("lod", lod).astype(np.float64, copy=False)
     if lods.ndim == 0:
         return np.full(n, float(lods))
     if lods.shape != (n,):
