@@ -17,10 +17,13 @@ from .validation import float_array, index_array
 
 @dataclass(frozen=True)
 class Mesh:
-    """A triangle mesh: vertex attributes and triangles, checked on construction. Arrays
-    keep their dtype (an ndarray is not copied) except the triangles (stored int64) and
-    uint8 colours (stored float64, / 255); :meth:`attributes` gives the vertex attributes
-    as float64.
+    """A triangle mesh: vertex attributes and triangles, checked on construction.
+
+    The mesh stores its own copy of every array, read-only (``flags.writeable`` is
+    False), so what was checked is what is drawn: neither the caller's later edits nor
+    writes through ``mesh.triangles`` can reach a draw. Arrays keep their dtype except
+    the triangles (stored int64) and uint8 colours (stored float64, / 255);
+    :meth:`attributes` gives the vertex attributes as float64.
 
     Parameters
     ----------
@@ -45,18 +48,22 @@ class Mesh:
         positions = float_array("positions", self.positions, (None, (3, 4)))
         n = len(positions)
         set_ = object.__setattr__
-        set_(self, "positions", positions)
-        set_(self, "triangles", index_array("triangles", self.triangles, n))
+        set_(self, "positions", _read_only(positions, self.positions))
+        set_(self, "triangles", _read_only(index_array("triangles", self.triangles, n),
+                                           self.triangles))
         for name, width in (("normals", 3), ("texcoords", 2), ("colors", (3, 4))):
-            value = getattr(self, name)
-            if value is not None:
-                value = float_array(name, value, (n, width))
+            given = getattr(self, name)
+            if given is not None:
+                value = float_array(name, given, (n, width))
                 if name == "colors" and value.dtype == np.uint8:
                     value = value / 255.0
-                set_(self, name, value)
+                set_(self, name, _read_only(value, given))
 
     def attributes(self) -> dict[str, np.ndarray]:
-        """The vertex attributes as a vertex program receives them.
+        """The vertex attributes as a vertex program receives them, read-only (GLSL's
+        ``in`` variables cannot be assigned either): a program that writes into one gets
+        NumPy's "read-only" ValueError instead of changing the mesh. Read-only views cost
+        nothing per draw, where copies would cost a pass over every attribute.
 
         Returns
         -------
@@ -78,7 +85,18 @@ class Mesh:
             if colors.shape[1] == 3:
                 colors = np.concatenate([colors, np.ones((len(colors), 1))], axis=1)
             attributes["color"] = colors
+        for array in attributes.values():
+            array.flags.writeable = False          # views of the mesh's arrays already are
         return attributes
+
+
+def _read_only(array: np.ndarray, given) -> np.ndarray:
+    """``array`` (checked from ``given``) as the mesh's own read-only array: copied unless
+    checking already made it anew (from a list, or by a change of dtype)."""
+    if array is given or not array.flags.owndata:
+        array = np.array(array)                    # a plain ndarray, even of a subclass
+    array.flags.writeable = False
+    return array
 
 
 def as_mesh(mesh) -> Mesh:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import softpipe as sp
+from softpipe.programs.fixed_function import vertex_color
 
 TRIANGLE = np.array([[-0.8, -0.8, 0.0], [0.8, -0.8, 0.0], [0.0, 0.8, 0.0]])
 
@@ -148,3 +149,55 @@ def test_real_numbers_of_every_kind_are_still_accepted(ctx):
     ctx.material(sp.FRONT, sp.SPECULAR, np.array([1, 1, 1, 1], dtype=np.int32))
     ctx.translate(np.float16(1), 2, np.int8(3))
     ctx.load_matrix(list(np.eye(4).ravel()))
+
+
+# ======================================================================================
+# Shared arrays
+# ======================================================================================
+
+def test_a_mesh_keeps_read_only_copies_of_its_arrays(ctx):
+    """Defect: a Mesh kept the caller's arrays, so setting an index to -1 after
+    construction bypassed the checks and reached the Numba stages."""
+    positions, triangles = TRIANGLE.copy(), np.array([[0, 1, 2]])
+    mesh = sp.Mesh(positions, triangles, colors=np.ones((3, 4)))
+    ctx.draw(mesh)
+    first = ctx.read_pixels()
+    triangles[0, 1] = -1
+    positions[:] = 5.0
+    for array in (mesh.positions, mesh.triangles, mesh.colors):
+        assert not array.flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 0
+    ctx.clear(sp.COLOR_BUFFER_BIT)
+    ctx.draw(mesh)
+    np.testing.assert_array_equal(ctx.read_pixels(), first)
+    np.testing.assert_array_equal(mesh.triangles, [[0, 1, 2]])
+
+
+def test_a_vertex_program_cannot_change_the_mesh(ctx):
+    """Defect: the attribute arrays a vertex program received were the mesh's own, so a
+    program that edited them in place changed the mesh for the next draw."""
+    blocked = []
+
+    def shrinking(attributes, uniforms):
+        try:
+            attributes["position"][:, :2] *= 0.5
+            attributes["color"][:] = 0.0
+        except ValueError:
+            blocked.append(True)
+        color = attributes["color"]
+        return sp.VertexOutput(attributes["position"] @ uniforms["modelViewProj"].T,
+                               {"color": color})
+
+    program = sp.Program(shrinking, vertex_color)
+    positions = np.hstack([TRIANGLE, np.ones((3, 1))])          # (N, 4): no copy to add w
+    mesh = sp.Mesh(positions, [[0, 1, 2]], colors=np.ones((3, 4)))
+    ctx.draw(mesh, program)
+    first = ctx.read_pixels()
+    ctx.clear(sp.COLOR_BUFFER_BIT)
+    ctx.draw(mesh, program)
+    np.testing.assert_array_equal(ctx.read_pixels(), first)
+    np.testing.assert_array_equal(mesh.positions, positions)
+    np.testing.assert_array_equal(mesh.colors, np.ones((3, 4)))
+    assert blocked == [True, True]
+    assert all(not a.flags.writeable for a in sp.Mesh(TRIANGLE, [[0, 1, 2]]).attributes().values())
