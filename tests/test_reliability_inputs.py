@@ -5,12 +5,18 @@ with the caller. Each test's docstring names the defect it guards against."""
 from __future__ import annotations
 
 import decimal
+import struct
+import tracemalloc
+import zlib
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import softpipe as sp
 from softpipe.programs.fixed_function import vertex_color
+from softpipe.textures import load_decal
+from softpipe.textures.texture import MAX_TEXTURE_SIZE
 
 TRIANGLE = np.array([[-0.8, -0.8, 0.0], [0.8, -0.8, 0.0], [0.0, 0.8, 0.0]])
 
@@ -201,3 +207,106 @@ def test_a_vertex_program_cannot_change_the_mesh(ctx):
     np.testing.assert_array_equal(mesh.colors, np.ones((3, 4)))
     assert blocked == [True, True]
     assert all(not a.flags.writeable for a in sp.Mesh(TRIANGLE, [[0, 1, 2]]).attributes().values())
+
+
+# ======================================================================================
+# Loaders
+# ======================================================================================
+
+def _chunk(kind: bytes, data: bytes, crc: int | None = None) -> bytes:
+    crc = zlib.crc32(kind + data) if crc is None else crc
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc & 0xFFFFFFFF)
+
+
+def _paeth(a, b, c):
+    p = a + b - c
+    pa, pb, pc = np.abs(p - a), np.abs(p - b), np.abs(p - c)
+    return np.where((pa <= pb) & (pa <= pc), a, np.where(pb <= pc, b, c))
+
+
+def write_png(path, image: np.ndarray, color_type: int, size=None, header_crc=None) -> None:
+    """A non-interlaced PNG of ``image`` (uint8 or uint16), written here because Pillow
+    writes no 16-bit colour PNGs: row r uses filter r % 5, so all five filters are read.
+    ``size`` claims another (width, height) in the header; ``header_crc`` spoils its CRC."""
+    height, width = image.shape[:2]
+    samples = image.astype(f">u{image.itemsize}").tobytes()
+    rows = np.frombuffer(samples, np.uint8).reshape(height, -1).astype(np.int64)
+    step = image.itemsize * (image.shape[2] if image.ndim == 3 else 1)
+    data, above = b"", np.zeros(rows.shape[1], np.int64)
+    for r, row in enumerate(rows):
+        left = np.concatenate([np.zeros(step, np.int64), row[:-step]])
+        upper_left = np.concatenate([np.zeros(step, np.int64), above[:-step]])
+        guess = [0 * row, left, above, (left + above) // 2, _paeth(left, above, upper_left)]
+        data += bytes([r % 5]) + ((row - guess[r % 5]) % 256).astype(np.uint8).tobytes()
+        above = row
+    width, height = size or (width, height)
+    header = struct.pack(">IIBBBBB", width, height, 8 * image.itemsize, color_type, 0, 0, 0)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header, header_crc)
+                     + _chunk(b"IDAT", zlib.compress(data)) + _chunk(b"IEND", b""))
+
+
+def test_a_png_with_a_bad_checksum_is_a_value_error(tmp_path):
+    """Defect: Pillow's SyntaxError ("broken PNG file") escaped the loaders."""
+    path = tmp_path / "broken.png"
+    write_png(path, np.zeros((2, 2, 3), np.uint8), 2, header_crc=12345)
+    with pytest.raises(ValueError, match=r"^path: cannot read .*broken\.png: .*checksum"):
+        load_decal(path)
+
+
+@pytest.mark.parametrize("size, limit", [((100000, 100000), r"178956970 pixels"),
+                                         ((MAX_TEXTURE_SIZE + 1, 4), rf"{MAX_TEXTURE_SIZE}")],
+                         ids=["decompression-bomb", "wider-than-MAX_TEXTURE_SIZE"])
+def test_a_png_claiming_a_huge_size_is_refused_from_its_header(tmp_path, monkeypatch, size,
+                                                               limit):
+    """Defect: a header claiming 100000 x 100000 raised Pillow's DecompressionBombError,
+    and one wider than the largest texture was decoded before being refused."""
+    path = tmp_path / "huge.png"
+    write_png(path, np.zeros((2, 2, 3), np.uint8), 2, size=size)
+    import imageio.v3 as iio
+    monkeypatch.setattr(iio, "imread", lambda *a, **k: pytest.fail("decoded"))
+    with pytest.raises(ValueError, match=rf"^path: .*huge\.png.*{limit}"):
+        load_decal(path)
+
+
+@pytest.mark.parametrize("channels, color_type", [(3, 2), (4, 6), (2, 4)],
+                         ids=["RGB", "RGBA", "grey-alpha"])
+def test_16_bit_colour_pngs_keep_all_16_bits(tmp_path, channels, color_type):
+    """Defect: Pillow reads 16-bit RGB, RGBA and grey-alpha PNGs as 8 bits per sample, so
+    their texels were cut to multiples of 257 / 65535 instead of v / 65535."""
+    image = np.random.default_rng(3).integers(0, 65536, (6, 5, channels), dtype=np.uint16)
+    image[0, 0] = 65535
+    image[0, 1] = 1
+    path = tmp_path / "deep.png"
+    write_png(path, image, color_type)
+    texels = load_decal(path, flip=False).levels[0]
+    expected = image / np.float32(65535)
+    if channels == 2:                                   # grey-alpha: luminance to RGB
+        expected = expected[..., [0, 0, 0, 1]]
+    np.testing.assert_array_equal(texels[..., :expected.shape[2]], expected)
+
+
+def test_a_signed_tiff_is_scaled_as_signed_normalized_and_negatives_are_refused(tmp_path):
+    """Defect: a signed 32-bit TIFF loaded negative texels (down to -1.0000000005)."""
+    path = tmp_path / "signed.tif"
+    values = np.array([[0, 1000], [2**30, 2**31 - 1]], dtype=np.int32)
+    Image.fromarray(values).save(path)
+    texels = load_decal(path, flip=False).levels[0]
+    np.testing.assert_allclose(texels[..., 0], values / (2**31 - 1), rtol=1e-7)
+    Image.fromarray(values - 5).save(path)
+    with pytest.raises(ValueError, match=r"^path: .*signed\.tif.*negative"):
+        load_decal(path)
+
+
+def test_loading_a_decal_holds_little_more_than_its_texels(tmp_path):
+    """Defect: a uint8 file went through float64 (eight bytes per sample) and a float32
+    copy before the texture's own store: at 12000 x 12000 the peak was 5.6 GB."""
+    path = tmp_path / "flat.png"
+    Image.fromarray(np.full((512, 512, 3), 200, np.uint8)).save(path)
+    tracemalloc.start()
+    try:
+        texture = load_decal(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    texel_bytes = texture.levels[0].nbytes                          # 512 * 512 * 16
+    assert peak < 1.4 * texel_bytes, f"peak {peak / texel_bytes:.2f} x the texels"

@@ -29,8 +29,8 @@ class CubeMap(Sampled):
     Parameters
     ----------
     faces : (6, N, N) or (6, N, N, C) array, or a sequence of 6 (N, N[, C]) images
-        C in 1..4, uint8 (/ 255) or float; GL order +X, -X, +Y, -Y, +Z, -Z; row 0 of
-        each is t = 0. Channels expand as for :class:`Texture2D`.
+        C in 1..4, unsigned integers (/ (2^b - 1)) or float; GL order +X, -X, +Y, -Y,
+        +Z, -Z; row 0 of each is t = 0. Channels expand as for :class:`Texture2D`.
     min_filter : NEAREST, LINEAR or a *_MIPMAP_* filter (then a mip chain is built)
     mag_filter : NEAREST or LINEAR
     seamless : GL_TEXTURE_CUBE_MAP_SEAMLESS: LINEAR filtering across face edges

@@ -19,27 +19,59 @@ Row conventions (see ``docs/envmaps.md``). Image files are read top row first.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from os import PathLike
+from typing import NamedTuple
 
 import numpy as np
 
 from ..validation import finite_vector, integer
 from .cube import CubeMap
-from .texture import Texture2D, latlong_texture
+from .texture import MAX_TEXTURE_SIZE, Texture2D, latlong_texture
 
 
 # -- loaders -------------------------------------------------------------------------
 def read_image(name: str, path: str | PathLike) -> np.ndarray:
-    """An image file as (H, W, 3 or 4) float32, top row first: 8- and 16-bit integers
-    scaled to [0, 1], floats kept (finite ones only), grey and grey-alpha files expanded
-    to RGB and RGBA (luminance). Errors name ``name``. imageio is imported here, not
-    with softpipe (like the other writers and readers): 40 ms of every start-up."""
+    """An image file as (H, W, 3 or 4), top row first, as a texture takes it.
+
+    - Unsigned integer files are returned as stored (uint8, uint16): the texture divides
+      them by 2^b - 1, so 8- and 16-bit files land in [0, 1] at their full precision.
+    - Signed integer files (a 32-bit TIFF) are scaled by GL's signed-normalized rule,
+      max(v / (2^(b-1) - 1), -1), to float32, and refused if any value is negative:
+      texels read from a file are colours in [0, 1], and clamping would hide the data.
+    - Float files are kept, as float32 (finite ones only).
+    - Grey and grey-alpha files are expanded to RGB and RGBA (luminance).
+
+    The size is read from the file's header first (Pillow reads it without decoding), so
+    a file wider or taller than :data:`~softpipe.textures.texture.MAX_TEXTURE_SIZE` is
+    refused before it is decoded, as is one beyond Pillow's decompression-bomb limit
+    (2 x PIL.Image.MAX_IMAGE_PIXELS, 179 million pixels by default). Every failure is a
+    ValueError naming ``name`` and the path and saying why in one line. imageio is
+    imported here, not with softpipe (like the other writers and readers): 40 ms of
+    every start-up.
+    """
     import imageio.v3 as iio
-    try:
-        image = np.asarray(iio.imread(path))
-    except (OSError, ValueError) as error:
-        raise ValueError(f"{name}: cannot read image {path!s}: {error}") from None
+    from PIL import Image
+    with warnings.catch_warnings():
+        # softpipe's size limit is checked below; Pillow's warning (from 89 million
+        # pixels) would only repeat it, as an error under `python -W error`
+        warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+        try:
+            header = _header(path)
+        except Exception as error:                  # Pillow and the OS raise many kinds
+            raise _unreadable(name, path, error) from None
+        if header is not None and max(header.size) > MAX_TEXTURE_SIZE:
+            raise ValueError(f"{name}: {path!s} is {header.size[0]}x{header.size[1]} pixels; "
+                             f"a texture is at most {MAX_TEXTURE_SIZE} on a side "
+                             "(MAX_TEXTURE_SIZE)")
+        try:
+            if header is not None and header.raw_mode in DEEP_PNG_MODES:
+                image = _deep_png(path, header)
+            else:
+                image = np.asarray(iio.imread(path))
+        except Exception as error:                  # so do imageio's plugins
+            raise _unreadable(name, path, error) from None
     if image.ndim == 2:
         image = image[:, :, None]
     if image.ndim != 3 or image.shape[2] not in (1, 2, 3, 4):
@@ -47,13 +79,85 @@ def read_image(name: str, path: str | PathLike) -> np.ndarray:
                          f"got shape {image.shape} from {path!s}")
     if image.size == 0:
         raise ValueError(f"{name}: {path!s} is an empty image")
-    if np.issubdtype(image.dtype, np.integer):
-        return _luminance_to_rgb((image / float(np.iinfo(image.dtype).max)).astype(np.float32))
+    return _luminance_to_rgb(_texel_values(name, path, image))
+
+
+class _Header(NamedTuple):
+    size: tuple[int, int]
+    """(width, height)."""
+    raw_mode: str | None
+    """Pillow's raw mode of a PNG (how its samples are stored), else None."""
+
+
+def _header(path: str | PathLike) -> _Header | None:
+    """What Pillow reads of the file's header (it decodes nothing yet), or None for a
+    format Pillow does not know (imageio may have another plugin for it)."""
+    from PIL import Image, UnidentifiedImageError
+    try:
+        with Image.open(path) as image:
+            raw_mode = (image.tile[0][3] if image.format == "PNG" and len(image.tile) == 1
+                        else None)
+            return _Header(image.size, raw_mode)
+    except UnidentifiedImageError:
+        return None
+
+
+DEEP_PNG_MODES = ("RGB;16B", "RGBA;16B", "LA;16B")
+"""The raw modes of the 16-bit colour PNGs (RGB, RGBA, grey-alpha) that Pillow, which
+has no 16-bit colour mode, decodes to 8 bits per sample (imageio reads them so too)."""
+
+
+def _deep_png(path: str | PathLike, header: _Header) -> np.ndarray:
+    """A 16-bit RGB, RGBA or grey-alpha PNG at full precision, (H, W, C) uint16.
+
+    Pillow's decoder undoes the PNG filters and the interlacing and then keeps the high
+    byte of each big-endian sample. Decoding the same data as little-endian samples
+    ("RGB;16L") keeps the other byte, the low one; a grey-alpha pixel's four bytes come
+    whole under the raw mode "RGBA".
+    """
+    if header.raw_mode == "LA;16B":
+        grey_alpha = _decoded_as(path, "RGBA").astype(np.uint16)
+        return (grey_alpha[..., 0::2] << 8) | grey_alpha[..., 1::2]
+    high = _decoded_as(path, header.raw_mode).astype(np.uint16)
+    return (high << 8) | _decoded_as(path, header.raw_mode.replace("16B", "16L"))
+
+
+def _decoded_as(path: str | PathLike, raw_mode: str) -> np.ndarray:
+    """The PNG's pixels as Pillow unpacks them from ``raw_mode`` into its image mode."""
+    from PIL import Image
+    with Image.open(path) as image:
+        (codec, extents, offset, _), = image.tile
+        image.tile = [(codec, extents, offset, raw_mode)]
+        image.load()
+        return np.asarray(image)
+
+
+def _unreadable(name: str, path: str | PathLike, error: Exception) -> ValueError:
+    """The one-line ValueError for a file that could not be read at all."""
+    text = str(error).strip()
+    reason = (error.strerror if isinstance(error, OSError) and error.strerror
+              else text.splitlines()[0] if text else type(error).__name__)
+    return ValueError(f"{name}: cannot read {path!s}: {reason}")
+
+
+def _texel_values(name: str, path: str | PathLike, image: np.ndarray) -> np.ndarray:
+    """The decoded pixels as :func:`read_image` returns them (its docstring's rules)."""
+    if np.issubdtype(image.dtype, np.unsignedinteger):
+        return image
+    if image.dtype == np.bool_:                     # a 1-bit file
+        return image.astype(np.float32)
+    if np.issubdtype(image.dtype, np.signedinteger):
+        lowest = image.min()
+        if lowest < 0:
+            raise ValueError(f"{name}: {path!s} is a signed {8 * image.itemsize}-bit image with "
+                             f"negative values (down to {lowest}); texels read from files are "
+                             "colours in [0, 1]: store it unsigned or as floats")
+        return np.divide(image, np.float32(np.iinfo(image.dtype).max), dtype=np.float32)
     if not np.issubdtype(image.dtype, np.floating):
-        raise TypeError(f"{name}: unsupported pixel type {image.dtype} in {path!s}")
+        raise ValueError(f"{name}: cannot read {path!s}: unsupported pixel type {image.dtype}")
     if not np.all(np.isfinite(image)):
         raise ValueError(f"{name}: {path!s} contains NaN or infinite texels")
-    return _luminance_to_rgb(image.astype(np.float32))
+    return image.astype(np.float32, copy=False)
 
 
 def _luminance_to_rgb(image: np.ndarray) -> np.ndarray:
@@ -100,7 +204,7 @@ def load_cube_map(paths: Sequence[str | PathLike], **cube_options) -> CubeMap:
         image = read_image(f"paths[{k}]", path)
         _face(f"paths[{k}]", image, *((None, None) if k == 0 else faces[0].shape[1:]))
         faces.append(image)
-    return CubeMap(np.stack(faces), **cube_options)
+    return CubeMap(faces, **cube_options)          # each face scaled by its own file's depth
 
 
 CROSS_CELLS = {

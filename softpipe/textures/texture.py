@@ -9,8 +9,10 @@ Conventions, shared with the GL twin (which uploads the same arrays to glTexImag
   picture"; pass ``image[::-1]`` for that. softpipe never flips for you.
 - **Channels.** An (H, W) image is one channel. 1, 2, 3 channels expand as GL's RED, RG,
   RGB formats do: (r, 0, 0, 1), (r, g, 0, 1), (r, g, b, 1); 4 channels are RGBA.
-- **Values.** uint8 texels are divided by 255 (a UNORM8 texture); float ones are kept
-  (stored as float32, a GL_RGBA32F texture). NaN or infinite texels are rejected.
+- **Values.** Unsigned integer texels are divided by 2^b - 1, as GL reads its UNORM
+  formats (uint8 / 255, uint16 / 65535); float ones are kept (stored as float32, a
+  GL_RGBA32F texture). NaN or infinite texels are rejected.
+- **Size.** At most :data:`MAX_TEXTURE_SIZE` texels on a side.
 - **Mip levels** exist only for a mipmapped minification filter, built on first use:
   sizes ``max(1, floor(w / 2))`` x ``max(1, floor(h / 2))`` down to 1 x 1
   (non-power-of-two allowed, GL 4.6 8.14.3), each texel the mean of the 2x2 block
@@ -39,20 +41,24 @@ from .sampling import cube_face, sample_face
 MIPMAPPED = tuple(f for f in MIN_FILTERS if f not in (NEAREST, LINEAR))
 """The minification filters that read mip levels."""
 
+MAX_TEXTURE_SIZE = 16384
+"""GL_MAX_TEXTURE_SIZE (and GL_MAX_CUBE_MAP_TEXTURE_SIZE): the largest side of a
+texture, as of the framebuffer (a 16384 x 16384 RGBA float32 level is 4 GiB)."""
+
 
 def texel_image(name: str, image, faces: bool = False) -> np.ndarray:
-    """``image`` as (H, W, 4) float32 RGBA (or (F, H, W, 4) with ``faces``): uint8 / 255
-    or float, channels expanded as GL's RED/RG/RGB; errors name ``name``."""
+    """``image`` as (H, W, 4) float32 RGBA (or (F, H, W, 4) with ``faces``): unsigned
+    integers / (2^b - 1) or float, channels expanded as GL's RED/RG/RGB; errors name
+    ``name``. Integers are divided straight into the new store, in float32, so the only
+    memory used besides ``image`` is the store itself."""
     try:
         array = np.asarray(image)
     except (TypeError, ValueError):
         raise TypeError(f"{name}: expected an image array, got {type(image).__name__}") from None
-    if array.dtype == np.uint8:
-        scale = 1.0 / 255.0
-    elif np.issubdtype(array.dtype, np.floating):
-        scale = None
-    else:
-        raise TypeError(f"{name}: expected uint8 or float texels, got dtype {array.dtype}")
+    unsigned = np.issubdtype(array.dtype, np.unsignedinteger)
+    if not (unsigned or np.issubdtype(array.dtype, np.floating)):
+        raise TypeError(f"{name}: expected unsigned integer or float texels, "
+                        f"got dtype {array.dtype}")
     lead = 1 if faces else 0
     if array.ndim == 2 + lead:
         array = array[..., None]
@@ -61,12 +67,20 @@ def texel_image(name: str, image, faces: bool = False) -> np.ndarray:
                          f"{'(6, N, N' if faces else '(H, W'}, 1..4), got {array.shape}")
     if array.size == 0:
         raise ValueError(f"{name}: the image is empty (shape {array.shape})")
+    height, width = array.shape[lead:lead + 2]
+    if max(height, width) > MAX_TEXTURE_SIZE:
+        raise ValueError(f"{name}: a texture is at most {MAX_TEXTURE_SIZE} texels on a side "
+                         f"(MAX_TEXTURE_SIZE), got {width}x{height}")
     texels = np.empty((*array.shape[:-1], 4), dtype=np.float32)
     channels = array.shape[-1]
-    with np.errstate(over="ignore"):
-        texels[..., :channels] = array if scale is None else array * np.float32(scale)
-    if not np.all(np.isfinite(texels[..., :channels])):
-        raise ValueError(f"{name}: contains NaN or infinite texels (or beyond float32)")
+    if unsigned:                                     # GL's UNORM: 2^b - 1 is 1.0
+        np.divide(array, np.float32(np.iinfo(array.dtype).max), out=texels[..., :channels],
+                  dtype=np.float32)
+    else:
+        with np.errstate(over="ignore"):
+            texels[..., :channels] = array
+        if not np.all(np.isfinite(texels[..., :channels])):
+            raise ValueError(f"{name}: contains NaN or infinite texels (or beyond float32)")
     texels[..., channels:3] = 0.0
     if channels < 4:
         texels[..., 3] = 1.0
@@ -173,8 +187,8 @@ class Texture2D(Sampled):
 
     Parameters
     ----------
-    image : (H, W) or (H, W, C) array, C in 1..4, uint8 (/ 255) or float
-        Row 0 is t = 0 (see the module docstring for rows and channels).
+    image : (H, W) or (H, W, C) array, C in 1..4, unsigned integers (/ (2^b - 1)) or float
+        Row 0 is t = 0 (see the module docstring for rows, channels and values).
     wrap_s, wrap_t : REPEAT, CLAMP_TO_EDGE or MIRRORED_REPEAT
     min_filter : NEAREST, LINEAR or one of the four *_MIPMAP_* filters
     mag_filter : NEAREST or LINEAR
@@ -223,7 +237,7 @@ def latlong_texture(image: ArrayLike, min_filter: int = LINEAR,
 
     Parameters
     ----------
-    image : (H, W) or (H, W, C) array, C in 1..4, uint8 (/ 255) or float
+    image : (H, W) or (H, W, C) array, C in 1..4, unsigned integers (/ (2^b - 1)) or float
         Row 0 is v = 0, the direction (0, 0, -1).
     min_filter, mag_filter : GL filter enumerants, as for :class:`Texture2D`
 
