@@ -5,6 +5,7 @@ loader of ``--mesh``. Used by ``python -m softpipe.demo``, ``python -m softpipe.
 from __future__ import annotations
 
 import argparse
+import io
 import logging
 import sys
 from pathlib import Path
@@ -52,13 +53,38 @@ def parse_frames(text: str) -> int:
     return frames
 
 
+TEXT_FORMATS = ("obj", "off")
+"""Mesh formats that are text, which :func:`load_model` decodes itself."""
+
+
 def load_model(path: Path) -> trimesh.Trimesh:
-    """The mesh in ``path`` (any format trimesh loads); ValueError if there is none."""
+    """The mesh in ``path`` (any format trimesh loads); ValueError if there is none.
+
+    OBJ and OFF files are decoded here, as UTF-8 or else as Latin-1 (in which every byte
+    is a character; their numbers and keywords are ASCII either way): trimesh would turn
+    to charset_normalizer for a file that is not UTF-8, and softpipe does not depend on
+    it. Their material and texture files are still found beside ``path``.
+    """
     import trimesh  # here, not at import: 0.1 s of every start
+    path = Path(path)
+    kind = path.suffix.lower().lstrip(".")
     try:
-        model = trimesh.load(path, force="mesh")
+        if kind in TEXT_FORMATS:
+            model = trimesh.load(io.StringIO(_text(path)), file_type=kind, force="mesh",
+                                 resolver=trimesh.resolvers.FilePathResolver(path))
+        else:
+            model = trimesh.load(path, force="mesh")
     except Exception as error:  # trimesh raises many kinds
         raise ValueError(f"cannot load --mesh {path}: {error}") from None
     if not isinstance(model, trimesh.Trimesh) or len(model.faces) == 0:
         raise ValueError(f"cannot load --mesh {path}: it holds no triangles")
     return model
+
+
+def _text(path: Path) -> str:
+    """The file's text: UTF-8, or Latin-1 where it is not UTF-8."""
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")

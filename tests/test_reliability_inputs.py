@@ -14,6 +14,7 @@ import pytest
 from PIL import Image
 
 import softpipe as sp
+from softpipe.cli import load_model
 from softpipe.programs.fixed_function import vertex_color
 from softpipe.textures import load_decal
 from softpipe.textures.texture import MAX_TEXTURE_SIZE
@@ -295,6 +296,20 @@ def test_a_signed_tiff_is_scaled_as_signed_normalized_and_negatives_are_refused(
     Image.fromarray(values - 5).save(path)
     with pytest.raises(ValueError, match=r"^path: .*signed\.tif.*negative"):
         load_decal(path)
+
+
+@pytest.mark.parametrize("suffix, text", [
+    ("obj", "# café\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+    ("off", "OFF\n# café\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+])
+def test_a_text_mesh_file_that_is_not_utf8_loads(tmp_path, suffix, text):
+    """Defect: a latin-1 comment made trimesh reach for charset_normalizer, which is no
+    dependency: "No module named 'charset_normalizer'"."""
+    path = tmp_path / f"cafe.{suffix}"
+    path.write_bytes(text.encode("latin-1"))
+    model = load_model(path)
+    np.testing.assert_array_equal(model.faces, [[0, 1, 2]])
+    np.testing.assert_array_equal(model.vertices[1], [1, 0, 0])
 
 
 def test_loading_a_decal_holds_little_more_than_its_texels(tmp_path):
