@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import float_array, index_array
+from .validation import color_array, float_array, index_array
 
 
 @dataclass(frozen=True)
@@ -22,8 +22,9 @@ class Mesh:
     The mesh stores its own copy of every array, read-only (``flags.writeable`` is
     False), so what was checked is what is drawn: neither the caller's later edits nor
     writes through ``mesh.triangles`` can reach a draw. Arrays keep their dtype except
-    the triangles (stored int64) and uint8 colours (stored float64, / 255);
-    :meth:`attributes` gives the vertex attributes as float64.
+    the triangles (stored int64) and unsigned integer colours (stored float64, divided by
+    2^b - 1); :meth:`attributes` gives the vertex attributes as float64. A mesh without
+    vertices or triangles is valid and draws nothing (glDrawElements with count 0).
 
     Parameters
     ----------
@@ -35,7 +36,8 @@ class Mesh:
     texcoords : (N, 2) float array, optional
         (s, t) per vertex.
     colors : (N, 3) or (N, 4) array, optional
-        RGB(A) in [0, 1]; uint8 colours are divided by 255.
+        RGB(A) in [0, 1]: floats, or unsigned integers divided by 2^b - 1 as GL
+        normalizes them (uint8 / 255, uint16 / 65535); signed integers are refused.
     """
 
     positions: np.ndarray
@@ -54,10 +56,8 @@ class Mesh:
         for name, width in (("normals", 3), ("texcoords", 2), ("colors", (3, 4))):
             given = getattr(self, name)
             if given is not None:
-                value = float_array(name, given, (n, width))
-                if name == "colors" and value.dtype == np.uint8:
-                    value = value / 255.0
-                set_(self, name, _read_only(value, given))
+                check = color_array if name == "colors" else float_array
+                set_(self, name, _read_only(check(name, given, (n, width)), given))
 
     def attributes(self) -> dict[str, np.ndarray]:
         """The vertex attributes as a vertex program receives them, read-only (GLSL's
@@ -131,8 +131,8 @@ def as_mesh(mesh) -> Mesh:
         visual = mesh.visual
         uv = getattr(visual, "uv", None) if visual.kind == "texture" else None
         colors = visual.vertex_colors if visual.kind == "vertex" else None
-        return Mesh(mesh.vertices, mesh.faces, normals=_vertex_normals(mesh),
-                    texcoords=uv, colors=colors)
+        normals = _vertex_normals(mesh) if len(mesh.faces) else None   # none to average
+        return Mesh(mesh.vertices, mesh.faces, normals=normals, texcoords=uv, colors=colors)
     raise TypeError(f"mesh: expected a trimesh.Trimesh, a softpipe.Mesh or a dict, "
                     f"got {type(mesh).__name__}")
 

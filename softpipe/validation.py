@@ -138,18 +138,36 @@ def float_array(name: str, value, shape: tuple) -> np.ndarray:
     """``value`` as a finite int or float array whose shape matches ``shape`` (not copied).
 
     ``shape`` entries are an int (that exact size), a tuple of ints (one of those
-    sizes) or None (any size).
+    sizes) or None (any size). An empty list stands for no rows, (0, k).
     """
-    value = real_array(name, value)
+    value = _no_rows(real_array(name, value), shape)
     _check_shape(name, value.shape, shape)
     if value.dtype.kind == "f" and not np.all(np.isfinite(value)):
         raise ValueError(f"{name}: contains NaN or infinite values")
     return value
 
 
+def color_array(name: str, value, shape: tuple) -> np.ndarray:
+    """Colours checked as by :func:`float_array`; unsigned integers are normalized by
+    2^b - 1 to float64, as GL normalizes unsigned colour arrays (uint8 255 and uint16
+    65535 are 1.0). Signed integers are refused (TypeError): GL would divide a GL_SHORT
+    32767 to 1.0, but a list of Python ints is int64 as well, where [1, 0, 0] means red,
+    so neither reading would be safe."""
+    value = float_array(name, value, shape)
+    if value.dtype.kind == "i":
+        raise TypeError(f"{name}: signed integer colours ({value.dtype}) are ambiguous; give "
+                        "floats in [0, 1] or unsigned integers (divided by 2^b - 1)")
+    if value.dtype.kind == "u":
+        return value / float(np.iinfo(value.dtype).max)
+    return value
+
+
 def index_array(name: str, value, vertex_count: int) -> np.ndarray:
-    """Triangle indices: (T, 3) integers in [0, vertex_count), returned as int64."""
+    """Triangle indices: (T, 3) integers in [0, vertex_count), returned as int64; an
+    empty list is no triangles (glDrawElements with count 0)."""
     value = np.asarray(value)
+    if value.ndim == 1 and value.size == 0:
+        value = np.empty((0, 3), dtype=np.int64)
     if not np.issubdtype(value.dtype, np.integer):
         raise TypeError(f"{name}: expected integer indices, got dtype {value.dtype}")
     _check_shape(name, value.shape, (None, 3))
@@ -157,6 +175,15 @@ def index_array(name: str, value, vertex_count: int) -> np.ndarray:
         raise ValueError(f"{name}: indices must lie in [0, {vertex_count}), "
                          f"got [{value.min()}, {value.max()}]")
     return value.astype(np.int64, copy=False)
+
+
+def _no_rows(value: np.ndarray, shape: tuple) -> np.ndarray:
+    """An empty 1-D array (what np.asarray makes of ``[]``) as zero rows of ``shape``:
+    (0, k), k the first size its second entry allows; any other array unchanged."""
+    if value.ndim != 1 or value.size or len(shape) != 2 or shape[0] not in (None, 0):
+        return value
+    width = shape[1][0] if isinstance(shape[1], tuple) else shape[1]
+    return value.reshape(0, width)
 
 
 def _check_shape(name: str, actual: tuple, expected: tuple) -> None:

@@ -11,6 +11,7 @@ import zlib
 
 import numpy as np
 import pytest
+import trimesh
 from PIL import Image
 
 import softpipe as sp
@@ -325,3 +326,52 @@ def test_loading_a_decal_holds_little_more_than_its_texels(tmp_path):
         tracemalloc.stop()
     texel_bytes = texture.levels[0].nbytes                          # 512 * 512 * 16
     assert peak < 1.4 * texel_bytes, f"peak {peak / texel_bytes:.2f} x the texels"
+
+
+# ======================================================================================
+# Smaller ones
+# ======================================================================================
+
+EMPTY_MESHES = [
+    ("Trimesh", lambda: trimesh.Trimesh()),
+    ("Trimesh-no-faces", lambda: trimesh.Trimesh(vertices=TRIANGLE)),
+    ("lists", lambda: sp.Mesh([], [])),
+    ("no-triangles", lambda: {"positions": TRIANGLE, "triangles": []}),
+    ("empty-arrays", lambda: {"positions": np.zeros((0, 3)),
+                              "triangles": np.zeros((0, 3), dtype=np.int64),
+                              "normals": [], "colors": np.zeros((0, 4))}),
+]
+
+
+@pytest.mark.parametrize("make", [case[1] for case in EMPTY_MESHES],
+                         ids=[case[0] for case in EMPTY_MESHES])
+def test_an_empty_mesh_draws_nothing(ctx, make):
+    """Defect: ``ctx.draw(trimesh.Trimesh())`` raised UFuncTypeError (and ``[]`` was no
+    triangle list); like glDrawElements with count 0 it draws nothing."""
+    ctx.clear_color(0.25, 0.5, 0.75, 1.0)
+    ctx.clear(sp.COLOR_BUFFER_BIT)
+    before = ctx.read_pixels()
+    ctx.draw(make())
+    np.testing.assert_array_equal(ctx.read_pixels(), before)
+
+
+@pytest.mark.parametrize("dtype", [np.uint16, np.uint32, np.uint64])
+def test_unsigned_integer_colours_are_normalized(dtype):
+    """Defect: only uint8 colours were divided (by 255); uint16 65535 stayed 65535 and
+    saturated. GL normalizes every unsigned type by 2^b - 1."""
+    top = np.iinfo(dtype).max
+    colors = np.array([[top, top // 2 + 1, 0], [0, 0, 0], [top, top, top]], dtype=dtype)
+    mesh = sp.Mesh(TRIANGLE, [[0, 1, 2]], colors=colors)
+    np.testing.assert_allclose(mesh.colors[0], [1.0, (top // 2 + 1) / top, 0.0], rtol=1e-15)
+    if dtype == np.uint16:
+        np.testing.assert_allclose(mesh.colors[0, 1], 0.50000762, atol=5e-9)
+    assert mesh.attributes()["color"].shape == (3, 4)
+
+
+def test_signed_integer_colours_are_refused():
+    """Defect: signed integer colours were taken as values (int16 32767 saturated), though
+    GL would normalize a GL_SHORT colour; a list of ints is int64 and means values, so
+    neither reading is safe and they are refused."""
+    for colors in (np.full((3, 3), 32767, dtype=np.int16), [[1, 0, 0], [0, 1, 0], [0, 0, 1]]):
+        with pytest.raises(TypeError, match=r"^colors: .*signed"):
+            sp.Mesh(TRIANGLE, [[0, 1, 2]], colors=colors)
