@@ -484,6 +484,9 @@ class Context:
         mesh : trimesh.Trimesh, softpipe.Mesh or dict
             N vertices (positions (N, 3) or (N, 4), optional normals (N, 3), texcoords
             (N, 2), colors (N, 3) or (N, 4)) and triangles (T, 3) of vertex indices.
+            A Trimesh or dict is checked and copied into a Mesh at every draw (some 20 ms at
+            650k vertices); make the Mesh once with :func:`softpipe.as_mesh` to draw it
+            again and again.
         program : softpipe.Program, optional
             None is the fixed-function pipeline (GL 1.x lighting, or the current colour).
         uniforms : mapping of str to scalar or array, optional
