@@ -318,6 +318,7 @@ def test_loading_a_decal_holds_little_more_than_its_texels(tmp_path):
     copy before the texture's own store: at 12000 x 12000 the peak was 5.6 GB."""
     path = tmp_path / "flat.png"
     Image.fromarray(np.full((512, 512, 3), 200, np.uint8)).save(path)
+    load_decal(path)                                  # imports imageio and Pillow's plugins
     tracemalloc.start()
     try:
         texture = load_decal(path)
@@ -325,7 +326,7 @@ def test_loading_a_decal_holds_little_more_than_its_texels(tmp_path):
     finally:
         tracemalloc.stop()
     texel_bytes = texture.levels[0].nbytes                          # 512 * 512 * 16
-    assert peak < 1.4 * texel_bytes, f"peak {peak / texel_bytes:.2f} x the texels"
+    assert peak < 1.4 * texel_bytes, f"peak {peak / texel_bytes:.2f} x the texels"  # was 2.44
 
 
 # ======================================================================================
