@@ -146,7 +146,7 @@ def test_a_program_cannot_write_into_the_callers_uniform():
 
 
 @pytest.mark.parametrize(("value", "error", "says"), [
-    ("1.5", TypeError, "real number"), ([[1.0, 2.0], [3.0]], ValueError, "ragged"),
+    ("1.5", TypeError, "real number"), ([[1.0, 2.0], [3.0]], TypeError, "real numbers"),
     (np.complex128(1 + 2j), TypeError, "real number"), (True, TypeError, "real number")])
 def test_uniform_values_that_are_not_real_arrays_are_refused_by_name(value, error, says):
     program = sp.Program(color_vertex, far_past)

@@ -29,7 +29,7 @@ from ..mesh import Mesh
 from ..programs.program import FragmentProgram, Program
 from ..state import FragmentOps, Rasterization
 from ..textures.texture import Sampled
-from ..validation import finite_scalar
+from ..validation import finite_scalar, real_array
 from .clip import clip_triangles, guard_band
 from .framebuffer import Framebuffer
 from .raster import rasterize
@@ -150,15 +150,7 @@ def bind_uniforms(fragment: FragmentProgram, uniforms: Mapping[str, object]) -> 
         if name not in uniforms:
             raise ValueError(f"uniforms: fragment program {fragment.name} needs {name!r}")
         label = f"uniforms[{name!r}]"
-        value = uniforms[name]
-        try:
-            array = np.asarray(value)
-        except ValueError:
-            raise ValueError(f"{label}: expected a number or a rectangular array of "
-                             f"numbers, got a ragged {type(value).__name__}") from None
-        if array.dtype.kind not in "iuf":
-            raise TypeError(f"{label}: expected a real number or an array of real numbers, "
-                            f"got {type(value).__name__} of {array.dtype}")
+        array = real_array(label, uniforms[name])
         if shape is not None and array.shape != shape:
             raise ValueError(f"{label}: fragment program {fragment.name} reads "
                              f"shape {shape}, got {array.shape}")

@@ -12,7 +12,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..validation import finite_scalar
+from ..validation import finite_scalar, real_array
 
 
 def _get(uniforms: Mapping[str, object], name: str):
@@ -34,11 +34,7 @@ def scalar(uniforms: Mapping[str, object], name: str, minimum: float | None = No
 def array(uniforms: Mapping[str, object], name: str, shape: tuple[int, ...],
           positive: bool = False) -> np.ndarray:
     """A finite float64 uniform of exactly ``shape`` (all entries > 0 with ``positive``)."""
-    value = _get(uniforms, name)
-    try:
-        result = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"uniforms[{name!r}]: expected numbers, got {value!r}") from None
+    result = real_array(f"uniforms[{name!r}]", _get(uniforms, name)).astype(np.float64)
     if result.shape != shape:
         raise ValueError(f"uniforms[{name!r}]: expected shape {shape}, got {result.shape}")
     if not np.all(np.isfinite(result)):
