@@ -283,3 +283,60 @@ def test_user_programs_never_kill_the_interpreter(tmp_path):
 def test_long_user_programs(tmp_path):
     fuzz_programs(100, tmp_path, seed=2)
 
+
+
+# -- image files ----------------------------------------------------------------------
+@st.composite
+def damaged_images(draw) -> tuple[str, bytes]:
+    """A small image file (PNG, JPEG, BMP or TIFF, 8 or 16 bits) whole, cut short, with
+    bytes flipped, or replaced by noise."""
+    import io
+
+    import imageio.v3 as iio
+    suffix = draw(st.sampled_from([".png", ".jpg", ".bmp", ".tif"]))
+    shape = (draw(st.integers(1, 9)), draw(st.integers(1, 9)), draw(st.sampled_from([1, 3, 4])))
+    deep = suffix == ".png" and shape[2] == 1 and draw(st.booleans())     # Pillow writes these
+    dtype = np.uint16 if deep else np.uint8
+    pixels = np.arange(np.prod(shape), dtype=np.uint64).reshape(shape).astype(dtype)
+    if suffix in (".jpg", ".bmp") and shape[2] == 4:
+        pixels = pixels[..., :3]
+    buffer = io.BytesIO()
+    iio.imwrite(buffer, pixels.squeeze(-1) if shape[2] == 1 else pixels, extension=suffix,
+                plugin="pillow")
+    data = bytearray(buffer.getvalue())
+    damage = draw(st.sampled_from(["none", "cut", "flip", "noise"]))
+    if damage == "cut":
+        data = data[:draw(st.integers(0, len(data)))]
+    elif damage == "flip":
+        for at in draw(st.lists(st.integers(0, len(data) - 1), min_size=1, max_size=8)):
+            data[at] ^= draw(st.integers(1, 255))
+    elif damage == "noise":
+        data = bytearray(draw(st.binary(max_size=200)))
+    return suffix, bytes(data)
+
+
+@FAST
+@given(damaged_images())
+def test_damaged_image_files_load_or_are_refused_by_path(tmp_path_factory, image):
+    load_image(tmp_path_factory, image)
+
+
+@pytest.mark.fuzz
+@settings(FAST, max_examples=LONG // 20, derandomize=False)
+@given(damaged_images())
+def test_long_images(tmp_path_factory, image):
+    load_image(tmp_path_factory, image)
+
+
+def load_image(tmp_path_factory, image: tuple[str, bytes]) -> None:
+    from softpipe.textures import load_decal
+    suffix, data = image
+    path = tmp_path_factory.mktemp("img") / f"image{suffix}"
+    path.write_bytes(data)
+    try:
+        texture = load_decal(path)
+    except ValueError as error:
+        assert str(error).startswith("path: ") and str(path) in str(error), str(error)
+        COUNTS["refused"] += 1
+    else:
+        assert texture.width >= 1
