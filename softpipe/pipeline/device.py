@@ -27,6 +27,12 @@ from .draw import DrawState, run_clear, run_draw
 from .framebuffer import Framebuffer, to_unorm8
 from .trace import PixelTrace
 
+READ_BLOCK_PIXELS = 1 << 18
+"""Pixels in each block of rows that reading back resolves, converts and flips at once:
+4 MiB of float32 RGBA, so a read needs the image it returns and two or three such
+blocks, not whole-buffer temporaries (a 16384 x 16384 read peaked at 10.4 GB with
+them); big enough that the parallel resolve is started a few hundred times at most."""
+
 
 class RasterDevice:
     """softpipe's pipeline and its framebuffer of NumPy arrays (:mod:`.framebuffer`)."""
@@ -51,27 +57,32 @@ class RasterDevice:
 
     def read_color(self) -> np.ndarray:
         """(H, W, 4) uint8, top row first, resolved; HDR values clamped and rounded."""
-        color = self.framebuffer.resolved_color()
-        if self.framebuffer.hdr:
-            color = to_unorm8(color)
-        return np.ascontiguousarray(color[::-1])
+        convert = to_unorm8 if self.framebuffer.hdr else _unchanged
+        return _read_resolved(self.framebuffer, np.uint8, convert)
 
     def read_color_float(self) -> np.ndarray:
         """(H, W, 4) float32, top row first, resolved: unorm8 values / 255, or the HDR
         values."""
-        color = self.framebuffer.resolved_color()
-        color = color if self.framebuffer.hdr else color.astype(np.float32) / 255.0
-        return np.ascontiguousarray(color[::-1])
+        convert = _unchanged if self.framebuffer.hdr else _unorm8_to_float
+        return _read_resolved(self.framebuffer, np.float32, convert)
 
     def read_depth(self) -> np.ndarray:
         """(H, W) float32 window depth, top row first (all 1.0 if never allocated);
         sample 0 of a multisample buffer."""
-        return self.read_samples("depth")[:, :, 0]
+        return self._first_sample(self.framebuffer.depth, np.float32(1.0))
 
     def read_stencil(self) -> np.ndarray:
         """(H, W) uint8 stencil, top row first (all 0 if never allocated); sample 0 of a
         multisample buffer."""
-        return self.read_samples("stencil")[:, :, 0]
+        return self._first_sample(self.framebuffer.stencil, np.uint8(0))
+
+    def _first_sample(self, stored: np.ndarray | None, cleared: np.generic) -> np.ndarray:
+        """Sample 0 of each pixel of ``stored``, top row first, or ``cleared`` everywhere
+        for a buffer never allocated; copied alone, not with the other samples."""
+        fb = self.framebuffer
+        if stored is None:
+            return np.full((fb.height, fb.width), cleared)
+        return np.ascontiguousarray((stored if fb.samples == 1 else stored[:, :, 0])[::-1])
 
     def read_samples(self, buffer: str) -> np.ndarray:
         """Every sample of "color" (H, W, S, 4), "depth" or "stencil" (H, W, S), top row
@@ -92,3 +103,25 @@ class RasterDevice:
 
     def release(self) -> None:
         """Nothing to free before garbage collection."""
+
+
+def _read_resolved(framebuffer: Framebuffer, dtype, convert) -> np.ndarray:
+    """The resolved colour buffer as (H, W, 4) ``dtype``, top row first: ``convert`` of
+    each block of :data:`READ_BLOCK_PIXELS` (rows bottom first), written flipped."""
+    height = framebuffer.height
+    image = np.empty((height, framebuffer.width, 4), dtype)
+    step = max(1, READ_BLOCK_PIXELS // framebuffer.width)
+    for bottom in range(0, height, step):
+        top = min(bottom + step, height)
+        block = convert(framebuffer.resolved_color(slice(bottom, top)))
+        image[height - top:height - bottom] = block[::-1]
+    return image
+
+
+def _unchanged(block: np.ndarray) -> np.ndarray:
+    return block
+
+
+def _unorm8_to_float(block: np.ndarray) -> np.ndarray:
+    """unorm8 values / 255, divided in float32."""
+    return block / np.float32(255.0)

@@ -64,16 +64,17 @@ class Framebuffer:
             self.stencil = np.zeros(self.buffer_shape(), dtype=np.uint8)
         return self.stencil
 
-    def resolved_color(self) -> np.ndarray:
-        """(H, W, 4), rows bottom first: the colour buffer itself with one sample, else
-        the resolve of glBlitFramebuffer: each pixel the average of its samples,
-        rounded half to even to 8 bits (float32 for HDR)."""
+    def resolved_color(self, rows: slice = slice(None)) -> np.ndarray:
+        """(H, W, 4) of ``rows`` (default all), rows bottom first: the colour buffer
+        itself with one sample, else the resolve of glBlitFramebuffer: each pixel the
+        average of its samples, rounded half to even to 8 bits (float32 for HDR)."""
+        color = self.color[rows]
         if self.samples == 1:
-            return self.color
+            return color
         if self.hdr:
-            return self.color.mean(axis=2, dtype=np.float32)
-        resolved = np.empty((self.height, self.width, 4), dtype=np.uint8)
-        _resolve_unorm8(self.color, resolved, self.samples.bit_length() - 1)
+            return color.mean(axis=2, dtype=np.float32)
+        resolved = np.empty((len(color), self.width, 4), dtype=np.uint8)
+        _resolve_unorm8(color, resolved, self.samples.bit_length() - 1)
         return resolved
 
     def encode_color(self, rgba) -> np.ndarray:
@@ -105,8 +106,13 @@ class Framebuffer:
 
 def to_unorm8(values: np.ndarray) -> np.ndarray:
     """Floats as 8-bit unsigned-normalized values: clamped to [0, 1], times 255, rounded
-    half to even; NaN becomes 0 (as :func:`softpipe.pipeline.fragment_ops.to_unorm8`)."""
-    return np.rint(np.clip(np.nan_to_num(values), 0.0, 1.0) * 255.0).astype(np.uint8)
+    half to even; NaN becomes 0 (as :func:`softpipe.pipeline.fragment_ops.to_unorm8`).
+    One copy of ``values`` is made and worked on in place: fmax and fmin clamp and take
+    the number over a NaN, with no masks of NaNs and infinities (nan_to_num's)."""
+    scaled = np.fmax(values, 0.0)
+    np.fmin(scaled, 1.0, out=scaled)
+    scaled *= 255.0
+    return np.rint(scaled, out=scaled).astype(np.uint8)
 
 
 @njit(cache=True, parallel=True)

@@ -1,0 +1,88 @@
+"""Resources and command-line limits: read-back memory, animations streamed to their GIF,
+the report's bounded arguments, the demos at tiny sizes and meshes of huge coordinates.
+Each test names the defect it guards against; none renders anything large (limits are
+tested by their checks, before any work)."""
+
+import tracemalloc
+
+import numpy as np
+import pytest
+
+import softpipe as sp
+
+MiB = 2**20
+
+
+def _refused(main, argv, capsys, *words) -> None:
+    """Run ``main(argv)``: it must exit 2, before any work, with one line naming
+    ``words``."""
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    message = capsys.readouterr().err.split("error: ", 1)[1]
+    assert message.count("\n") == 1, message
+    for word in words:
+        assert word in message, message
+
+
+@pytest.fixture
+def no_rendering(monkeypatch):
+    """A Context may not even be made: the checks come before any work."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("a Context was made before the arguments were checked")
+    monkeypatch.setattr(sp, "Context", refuse)
+
+
+def _cleared(width: int, height: int, hdr: bool, samples: int) -> sp.Context:
+    ctx = sp.Context(width, height, hdr=hdr, samples=samples)
+    ctx.clear_color(0.2, 0.5, 1.5 if hdr else 0.9, 1.0)
+    ctx.clear(sp.COLOR_BUFFER_BIT)
+    return ctx
+
+
+@pytest.mark.parametrize("samples", [1, 4])
+@pytest.mark.parametrize("hdr", [False, True])
+@pytest.mark.parametrize("read", ["read_pixels", "read_pixels_float"])
+def test_read_back_needs_the_image_and_a_few_mib_not_copies_of_the_buffer(read, hdr, samples):
+    """Defect: reading back a 16384^2 frame peaked at 10.4 GB (14.5 GB HDR), float
+    copies of the whole buffer (astype, / 255, nan_to_num, clip, * 255, rint, the flip).
+    Now the image it returns plus at most three blocks of rows of 4 MiB (at 2048^2 the
+    extra was 2 to 13 times the RGBA8 image before: 32 to 208 MiB)."""
+    ctx = _cleared(2048, 2048, hdr, samples)
+    getattr(ctx, read)()                                  # compiles the resolve once
+    tracemalloc.start()
+    try:
+        image = getattr(ctx, read)()
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak <= image.nbytes + 12 * MiB, f"{peak / MiB:.1f} MiB for {image.nbytes / MiB} MiB"
+
+
+def _old_unorm8(values):
+    """The read-back's conversion before it went by blocks (the values must not change)."""
+    return np.rint(np.clip(np.nan_to_num(values), 0.0, 1.0) * 255.0).astype(np.uint8)
+
+
+@pytest.mark.parametrize("samples", [1, 4])
+@pytest.mark.parametrize("hdr", [False, True])
+def test_read_back_by_blocks_gives_the_values_of_the_whole_image(hdr, samples, monkeypatch):
+    """Guard for the defect above: blocks of 7 rows and a ragged last one (100 rows)
+    read back exactly what the whole-image formulas gave, NaN, infinities and negative
+    HDR values included."""
+    from softpipe.pipeline import device
+    monkeypatch.setattr(device, "READ_BLOCK_PIXELS", 7 * 37)
+    ctx = sp.Context(37, 100, hdr=hdr, samples=samples)
+    rng = np.random.default_rng(5)
+    color = ctx.framebuffer.color
+    if hdr:
+        color[...] = rng.normal(0.5, 1.0, color.shape)
+        color.flat[::97], color.flat[1::89], color.flat[2::83] = np.nan, np.inf, -np.inf
+    else:
+        color[...] = rng.integers(0, 256, color.shape)
+    with np.errstate(invalid="ignore"):                 # inf + -inf in a pixel's samples
+        resolved = ctx.framebuffer.resolved_color()[::-1]
+        expected = _old_unorm8(resolved) if hdr else resolved
+        np.testing.assert_array_equal(ctx.read_pixels(), expected)
+        expected = resolved if hdr else resolved.astype(np.float32) / 255.0
+        np.testing.assert_array_equal(ctx.read_pixels_float(), expected)
