@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import softpipe as sp
+from softpipe.report import __main__ as report
 
 MiB = 2**20
 
@@ -86,3 +87,38 @@ def test_read_back_by_blocks_gives_the_values_of_the_whole_image(hdr, samples, m
         np.testing.assert_array_equal(ctx.read_pixels(), expected)
         expected = resolved if hdr else resolved.astype(np.float32) / 255.0
         np.testing.assert_array_equal(ctx.read_pixels_float(), expected)
+
+
+# -- the report's arguments -------------------------------------------------------------
+
+@pytest.fixture
+def no_report(monkeypatch):
+    """Record the arguments a report would run with instead of running it."""
+    calls = []
+    monkeypatch.setattr(report, "write_report", lambda *args: calls.append(args) or 0)
+    return calls
+
+
+@pytest.mark.parametrize("repeat", ["101", "1000000000"])
+def test_report_refuses_a_repeat_above_100(repeat, tmp_path, capsys, no_report):
+    """Defect: ``--repeat`` had no upper bound (10^9 timed runs per variant)."""
+    _refused(report.main, ["--repeat", repeat, "--out", str(tmp_path)], capsys,
+             "--repeat", "100")
+    assert no_report == []
+
+
+@pytest.mark.parametrize("size", ["1x1", "63x256", "256x63", "8x8"])
+def test_report_refuses_sizes_too_small_to_score(size, tmp_path, capsys, no_report):
+    """Defect: ``--size 1x1`` scored 55 of 62 rows RMSE 0, PSNR inf (no pixel to score)
+    without a word. Below 64 pixels a side the scores stop meaning anything."""
+    _refused(report.main, ["--size", size, "--out", str(tmp_path)], capsys, "--size", "64")
+    assert no_report == []
+
+
+def test_report_accepts_its_bounds(tmp_path, no_report, capsys):
+    assert report.main(["--size", "64x64", "--repeat", "100", "--out", str(tmp_path)]) == 0
+    assert no_report[0][1:3] == ((64, 64), 100)
+    with pytest.raises(SystemExit):
+        report.main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "5..100" in text and "64" in text

@@ -23,9 +23,18 @@ from pathlib import Path
 
 from ..cli import parse_size
 from . import output
-from .measure import MIN_REPEAT
+from .measure import MAX_REPEAT, MIN_REPEAT
 from .runner import run_technique
 from .techniques import TECHNIQUES
+
+MIN_SIDE = 64
+"""The smallest image side the report scores: below it the pixels to score run out (at
+1 x 1 none, and 55 of 73 rows scored RMSE 0, PSNR inf; at 4 x 4 a handful) and the
+variants' order is the image's size, not the technique's (measured against 256 x 256:
+at 32 x 32 85 % of variant pairs in the same order, at 64 x 64 91 %, every technique
+but the two that compare texture resolutions with the pixel's, baking and
+envmap-resolution, in their 256 order). The references' second computations are
+checked from 64 x 64 up."""
 
 
 def _machine() -> dict[str, object]:
@@ -48,9 +57,12 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("techniques", nargs="*", metavar="TECHNIQUE",
                         help="techniques to run (default: all; --list names them)")
-    parser.add_argument("--size", type=parse_size, default=(256, 256), help="WIDTHxHEIGHT")
+    parser.add_argument("--size", type=parse_size, default=(256, 256),
+                        help=f"WIDTHxHEIGHT, each side at least {MIN_SIDE} (smaller images "
+                             f"leave too few pixels to score; default 256x256)")
     parser.add_argument("--repeat", type=int, default=MIN_REPEAT,
-                        help=f"timed runs per variant after one warm-up (>= {MIN_REPEAT})")
+                        help=f"timed runs per variant after one warm-up, "
+                             f"{MIN_REPEAT}..{MAX_REPEAT} (default {MIN_REPEAT})")
     parser.add_argument("--out", type=Path, default=Path("report"),
                         help="output directory (default: ./report)")
     parser.add_argument("--list", action="store_true", help="list the techniques and exit")
@@ -63,8 +75,13 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         parser.error(f"unknown technique(s) {', '.join(map(repr, unknown))}; choose from "
                      f"{', '.join(TECHNIQUES)}")
-    if args.repeat < MIN_REPEAT:
-        parser.error(f"--repeat: at least {MIN_REPEAT} timed runs, got {args.repeat}")
+    if not MIN_REPEAT <= args.repeat <= MAX_REPEAT:
+        parser.error(f"--repeat: at least {MIN_REPEAT} and at most {MAX_REPEAT} timed runs, "
+                     f"got {args.repeat}")
+    if min(args.size) < MIN_SIDE:
+        parser.error(f"--size: each side at least {MIN_SIDE} pixels, got "
+                     f"{args.size[0]}x{args.size[1]}: smaller images leave too few pixels "
+                     f"for the scores to mean anything")
     try:
         args.out.mkdir(parents=True, exist_ok=True)
     except OSError as error:

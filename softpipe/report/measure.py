@@ -16,6 +16,11 @@ from dataclasses import dataclass
 MIN_REPEAT = 5
 """The fewest timed runs a report row may rest on."""
 
+MAX_REPEAT = 100
+"""The most timed runs per variant: 100 make the median's standard error about an
+eighth of one run's spread (1.25 / sqrt(100)), and a whole 256 x 256 report draws about
+1.3 s per repeat, so 100 add a few minutes (a mistyped 10^9 would run for decades)."""
+
 
 @dataclass(frozen=True)
 class Timing:
@@ -47,8 +52,8 @@ def measure(run: Callable[[], object], repeat: int, frames: int = 1) -> tuple[Ti
     """
     if not callable(run):
         raise TypeError(f"run: expected a callable, got {type(run).__name__}")
-    if not isinstance(repeat, int) or repeat < MIN_REPEAT:
-        raise ValueError(f"repeat: at least {MIN_REPEAT} timed runs, got {repeat!r}")
+    if not isinstance(repeat, int) or not MIN_REPEAT <= repeat <= MAX_REPEAT:
+        raise ValueError(f"repeat: {MIN_REPEAT}..{MAX_REPEAT} timed runs, got {repeat!r}")
     if not isinstance(frames, int) or frames < 1:
         raise ValueError(f"frames: a positive int, got {frames!r}")
     start = time.perf_counter()
