@@ -18,7 +18,7 @@ import argparse
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -200,16 +200,28 @@ def _shadow(ctx: sp.Context, frame: Frame) -> None:
     jet = None if frame.model is None else place(frame.model, 90.0,
                                                  centre=(0.0, shadow.JET_HEIGHT, 0.0))
     light = rotation(360.0 * frame.phase, 0.0, 1.0, 0.0) @ shadow.LIGHT_POSITION
-    left = ctx.width // 2
+
+    def view(scene, aspect: float) -> None:
+        shadow.set_up_view(ctx, eye=SHADOW_EYE, aspect=aspect)
+        scene(ctx, light, jet)
+    side_by_side(ctx, partial(view, shadow.render_scene),
+                 partial(view, shadow.render_scene_done_right))
+
+
+def side_by_side(ctx: sp.Context, left: Callable[[float], None],
+                 right: Callable[[float], None]) -> None:
+    """``left(aspect)`` drawn into the image's left half and ``right(aspect)`` into its
+    right half, each half the viewport and the scissor box in turn and ``aspect`` its
+    width / height; the whole image is the viewport again after. An image 1 pixel wide
+    has no left half: only ``right`` is drawn."""
+    half = ctx.width // 2
     ctx.enable(sp.SCISSOR_TEST)
-    for x, width, scene in ((0, left, shadow.render_scene),
-                            (left, ctx.width - left, shadow.render_scene_done_right)):
+    for x, width, draw in ((0, half, left), (half, ctx.width - half, right)):
         if width == 0:
             continue
         ctx.viewport(x, 0, width, ctx.height)
         ctx.scissor(x, 0, width, ctx.height)
-        shadow.set_up_view(ctx, eye=SHADOW_EYE, aspect=width / ctx.height)
-        scene(ctx, light, jet)
+        draw(width / ctx.height)
     ctx.disable(sp.SCISSOR_TEST)
     ctx.viewport(0, 0, ctx.width, ctx.height)
 
@@ -297,18 +309,13 @@ def _latlong_map() -> Texture2D:
 def _latlong(ctx: sp.Context, frame: Frame) -> None:
     """Two views of one mirror ball (slide 1a): the map's indices interpolated per
     vertex break where a triangle's vertices map across u = 0; per fragment they do not."""
-    left = ctx.width // 2
-    ctx.enable(sp.SCISSOR_TEST)
-    for x, width, variant in ((0, left, {"vertex_indices": True}),
-                              (left, ctx.width - left, {"per_fragment": True})):
-        ctx.viewport(x, 0, width, ctx.height)
-        ctx.scissor(x, 0, width, ctx.height)
+    def view(variant: dict, aspect: float) -> None:
         _environment_mapped(ctx, frame, sp.programs.reflection_program("latlong", **variant),
                             {"reflectivity": 1.0},
                             {"decalMap": checker_decal(8, 2), "environmentMap": _latlong_map()},
-                            default=_coarse_ball, aspect=width / ctx.height)
-    ctx.disable(sp.SCISSOR_TEST)
-    ctx.viewport(0, 0, ctx.width, ctx.height)
+                            default=_coarse_ball, aspect=aspect)
+    side_by_side(ctx, partial(view, {"vertex_indices": True}),
+                 partial(view, {"per_fragment": True}))
 
 
 @demo("spheremap", "sphere-map reflection: the map remade for each view from the cube map "

@@ -7,8 +7,10 @@ import tracemalloc
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import softpipe as sp
+from softpipe import demo
 from softpipe.report import __main__ as report
 
 MiB = 2**20
@@ -122,3 +124,16 @@ def test_report_accepts_its_bounds(tmp_path, no_report, capsys):
         report.main(["--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "5..100" in text and "64" in text
+
+
+# -- the demos at tiny sizes ------------------------------------------------------------
+
+@pytest.mark.parametrize("size", ["1x1", "1x7", "7x1"])
+@pytest.mark.parametrize("name", list(demo.DEMOS))
+def test_every_demo_draws_at_any_accepted_size(name, size, tmp_path, capsys):
+    """Defect: ``latlong --size 1x7`` crashed: its left half was a viewport 0 wide."""
+    out = tmp_path / f"{name}.png"
+    assert demo.main([name, "--size", size, "--out", str(out)]) == 0
+    width, height = (int(v) for v in size.split("x"))
+    with Image.open(out) as image:
+        assert image.size == (width, height)
