@@ -107,7 +107,12 @@ _PLACED: dict[tuple, tuple[trimesh.Trimesh, sp.Mesh]] = {}
 def _placed(model: trimesh.Trimesh, size: float, centre, bottom: float | None,
             rgb) -> sp.Mesh:
     """:func:`place` without the memo."""
+    if not np.isfinite(model.vertices).all():
+        raise ValueError("model: its vertices must be finite")
     model = model.copy()
+    # An exact power of two first brings every coordinate into [-1, 1], so the extents
+    # and the centre below cannot overflow (1e308 - -1e308 would).
+    model.vertices = np.ldexp(model.vertices, -np.frexp(np.abs(model.vertices).max())[1])
     model.apply_translation(-model.bounding_box.centroid)
     model.apply_scale(size / max(model.extents.max(), 1e-12))
     offset = np.array(centre, dtype=float)
@@ -400,6 +405,13 @@ def _light_marker() -> sp.Mesh:
 
 # -- the command line -------------------------------------------------------------------
 
+MAX_MESH_COORDINATE = 1e10
+"""The largest |coordinate| of a ``--mesh``. trimesh merges a loaded mesh's vertices on
+a 1e-8 grid counted in 64-bit integers, which holds |x| < 2^63 * 1e-8 = 9.2e10: beyond,
+distinct vertices are merged into one without a word (and at 1e308 the sizes
+overflow)."""
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m softpipe.demo", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -407,7 +419,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the demo's)")
     parser.add_argument("--out", type=Path,
                         help="image path (default: NAME.png, or NAME.gif with --frames, here)")
-    parser.add_argument("--mesh", type=Path, help="a mesh file to use instead of the default model")
+    parser.add_argument("--mesh", type=Path,
+                        help=f"a mesh file to use instead of the default model (coordinates "
+                             f"within +-{MAX_MESH_COORDINATE:g})")
     parser.add_argument("--frames", type=parse_frames,
                         help=f"write an animated GIF of this many frames (1..{MAX_FRAMES})")
     parser.add_argument("--samples", type=int, choices=SAMPLE_COUNTS, default=1,
@@ -425,12 +439,7 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or Path(f"{args.name}.{'gif' if animated else 'png'}")
     if animated and out.suffix.lower() != ".gif":
         parser.error(f"--frames writes an animated GIF: --out must end in .gif, got {out}")
-    model = None
-    if args.mesh is not None:
-        try:
-            model = load_model(args.mesh)
-        except ValueError as error:
-            parser.exit(2, f"{parser.prog}: error: {error}\n")
+    model = None if args.mesh is None else _model_of(parser, args.mesh)
     show_compiling()
     chosen = DEMOS[args.name]
     size = args.size or chosen.size
@@ -454,6 +463,21 @@ def main(argv: list[str] | None = None) -> int:
             iio.imwrite(path, frames[0])
         print(path.resolve())
     return 0
+
+
+def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh:
+    """The ``--mesh`` loaded, or exit 2 saying why it cannot be used."""
+    with np.errstate(over="ignore", invalid="ignore"):   # trimesh on huge coordinates
+        try:
+            model = load_model(path)
+        except ValueError as error:
+            parser.exit(2, f"{parser.prog}: error: {error}\n")
+    largest = float(np.abs(model.vertices).max())
+    if not largest <= MAX_MESH_COORDINATE:
+        parser.error(f"--mesh {path}: coordinates reach {largest:g}; at most "
+                     f"+-{MAX_MESH_COORDINATE:g} load as they are (trimesh merges vertices "
+                     f"on a 1e-8 grid of 64-bit integers)")
+    return model
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ import tracemalloc
 
 import numpy as np
 import pytest
+import trimesh
 from PIL import Image
 
 import softpipe as sp
@@ -137,3 +138,47 @@ def test_every_demo_draws_at_any_accepted_size(name, size, tmp_path, capsys):
     width, height = (int(v) for v in size.split("x"))
     with Image.open(out) as image:
         assert image.size == (width, height)
+
+
+# -- meshes of huge or non-finite coordinates -------------------------------------------
+
+def _obj(path, *vertices) -> str:
+    path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in vertices) + "f 1 2 3\n")
+    return str(path)
+
+
+@pytest.mark.parametrize("huge", ["1e308", "1e11"])
+def test_demo_refuses_a_mesh_of_coordinates_beyond_1e10(huge, tmp_path, capsys, no_rendering):
+    """Defect: a --mesh with vertices at +-1e308 overflowed in the fit-to-size scaling
+    (a traceback); and already from 9.2e10 trimesh's loading merges distinct vertices
+    (it rounds them to a 1e-8 grid in 64-bit integers). Exit 2, naming --mesh."""
+    path = _obj(tmp_path / "huge.obj", (f"-{huge}", f"-{huge}", 0), (huge, f"-{huge}", 0),
+                (0, huge, huge))
+    _refused(demo.main, ["lit", "--mesh", path], capsys, "--mesh", "1e+10")
+
+
+@pytest.mark.parametrize("bad", ["inf", "nan"])
+def test_demo_refuses_a_mesh_of_non_finite_coordinates(bad, tmp_path, capsys, no_rendering):
+    """Guard: trimesh drops the triangles with a non-finite vertex; with none left the
+    mesh is refused, exit 2 naming --mesh."""
+    path = _obj(tmp_path / "bad.obj", (0, 0, 0), (1, 0, 0), (bad, 1, 0))
+    _refused(demo.main, ["lit", "--mesh", path], capsys, "--mesh")
+
+
+def test_place_fits_a_model_of_huge_finite_coordinates():
+    """Defect: place() computed the extents (max - min = 2e308) and the centre in
+    floating point that overflows: NaN positions. Now they are exact to rounding."""
+    model = trimesh.Trimesh([[-1e308, -1e308, -1e308], [1e308, -1e308, -1e308],
+                             [0.0, 1e308, 1e308]], [[0, 1, 2]], process=False)
+    mesh = demo.place(model, 1.2, centre=(0.0, 1.0, 0.0))
+    low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    np.testing.assert_allclose(high - low, [1.2, 1.2, 1.2])
+    np.testing.assert_allclose((low + high) / 2, [0.0, 1.0, 0.0], atol=1e-12)
+    assert np.isfinite(mesh.normals).all()
+
+
+def test_place_refuses_a_model_of_non_finite_coordinates():
+    model = trimesh.Trimesh([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [np.inf, 1.0, 0.0]],
+                            [[0, 1, 2]], process=False)
+    with pytest.raises(ValueError, match="^model: "):
+        demo.place(model, 1.2)
