@@ -15,8 +15,10 @@ the animation time ``frame.phase`` in [0, 1). See docs/demos.md.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from pathlib import Path
@@ -26,7 +28,9 @@ import numpy as np
 
 import softpipe as sp
 from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size, show_compiling
+from softpipe.gif import GifWriter
 from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
+from softpipe.pipeline.framebuffer import framebuffer_bytes, physical_memory
 from softpipe.pipeline.samples import SAMPLE_COUNTS
 from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
@@ -405,6 +409,19 @@ def _light_marker() -> sp.Mesh:
 
 # -- the command line -------------------------------------------------------------------
 
+MAX_ANIMATION_PIXELS = 2**30
+"""The most pixels ``--frames`` may draw in all, frames x width x height: 4 frames of
+16384 x 16384, 360 of 1726 x 1726. Drawing and encoding ran at 5 to 9 million pixels a
+second on 2 cores (docs/demos.md), so that is 2 to 4 minutes and a GIF of 50 to 120 MB;
+360 frames of 16384 x 16384 (97 G pixels) would take about 4 hours."""
+_PIXELS_BOUND = f"2^{MAX_ANIMATION_PIXELS.bit_length() - 1}"
+
+FRAME_BYTES_PER_PIXEL = {False: 24, True: 48}
+"""What a frame needs per pixel beyond its framebuffer, without and with ``--buffers``:
+the draw's working arrays, the read-back image, its RGB copy and Pillow's while it is
+encoded (with ``--buffers``, also the float64 steps of the depth picture). Peaks
+measured at 2048 x 2048 and 4096 x 4096 (lit, mirror, envmap, bump): up to 20 and 44."""
+
 MAX_MESH_COORDINATE = 1e10
 """The largest |coordinate| of a ``--mesh``. trimesh merges a loaded mesh's vertices on
 a 1e-8 grid counted in 64-bit integers, which holds |x| < 2^63 * 1e-8 = 9.2e10: beyond,
@@ -423,10 +440,12 @@ def main(argv: list[str] | None = None) -> int:
                         help=f"a mesh file to use instead of the default model (coordinates "
                              f"within +-{MAX_MESH_COORDINATE:g})")
     parser.add_argument("--frames", type=parse_frames,
-                        help=f"write an animated GIF of this many frames (1..{MAX_FRAMES})")
+                        help=f"write an animated GIF of this many frames (1..{MAX_FRAMES}, "
+                             f"and frames x width x height at most {_PIXELS_BOUND})")
     parser.add_argument("--samples", type=int, choices=SAMPLE_COUNTS, default=1,
                         help="samples per pixel: 4 anti-aliases the edges as a GPU's 4x "
-                             "multisampling does (default 1)")
+                             "multisampling does (default 1); a frame's memory grows with "
+                             "them and must fit in this machine's")
     parser.add_argument("--buffers", action="store_true",
                         help="also write the depth buffer (grey) and the stencil buffer "
                              "(palette colours) next to the image, as NAME-depth, NAME-stencil")
@@ -439,30 +458,57 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or Path(f"{args.name}.{'gif' if animated else 'png'}")
     if animated and out.suffix.lower() != ".gif":
         parser.error(f"--frames writes an animated GIF: --out must end in .gif, got {out}")
+    if not out.parent.is_dir():
+        parser.error(f"--out: there is no folder {out.parent}")
+    chosen = DEMOS[args.name]
+    width, height = args.size or chosen.size
+    count = args.frames or 1
+    _check_resources(parser, width, height, count, args.samples, args.buffers)
     model = None if args.mesh is None else _model_of(parser, args.mesh)
     show_compiling()
-    chosen = DEMOS[args.name]
-    size = args.size or chosen.size
-    images: dict[str, list[np.ndarray]] = {"": [], "-depth": [], "-stencil": []}
-    count = args.frames or 1
-    for k in range(count):
-        ctx = sp.Context(*size, samples=args.samples)
-        chosen.draw(ctx, Frame(model, k / count))
-        images[""].append(ctx.read_pixels()[..., :3])
-        if args.buffers:
-            images["-depth"].append(depth_image(ctx.read_depth()))
-            images["-stencil"].append(stencil_image(ctx.read_stencil()))
-    import imageio.v3 as iio
-    for suffix, frames in images.items():
-        if not frames:
-            continue
-        path = out.with_name(f"{out.stem}{suffix}{out.suffix}")
-        if animated:
-            iio.imwrite(path, np.stack(frames), duration=80, loop=0)
-        else:
-            iio.imwrite(path, frames[0])
+    suffixes = ("", "-depth", "-stencil") if args.buffers else ("",)
+    paths = [out.with_name(f"{out.stem}{suffix}{out.suffix}") for suffix in suffixes]
+    _render(chosen, model, (width, height), args.samples, args.frames, paths)
+    for path in paths:
         print(path.resolve())
     return 0
+
+
+def _check_resources(parser: argparse.ArgumentParser, width: int, height: int, count: int,
+                     samples: int, buffers: bool) -> None:
+    """Exit 2 before any work if ``count`` frames would draw more than
+    :data:`MAX_ANIMATION_PIXELS` or one frame would not fit in this machine's memory."""
+    if count * width * height > MAX_ANIMATION_PIXELS:
+        parser.error(f"--frames {count} of {width}x{height} would draw "
+                     f"{count * width * height:,} pixels; at most {_PIXELS_BOUND} in all")
+    needed = (framebuffer_bytes(width, height, False, samples)
+              + width * height * FRAME_BYTES_PER_PIXEL[buffers])
+    memory = physical_memory()
+    if memory is not None and needed > memory:
+        parser.error(f"--size, --samples: a {width}x{height} frame of {samples} sample(s) "
+                     f"needs about {needed / 2**30:.1f} GiB; this machine has "
+                     f"{memory / 2**30:.1f} GiB")
+
+
+def _render(chosen: Demo, model: trimesh.Trimesh | None, size: tuple[int, int],
+            samples: int, frames: int | None, paths: list[Path]) -> None:
+    """Draw the demo into ``paths`` (the image, then with three paths its depth and
+    stencil pictures): one PNG each, or with ``frames`` GIFs written as the frames are
+    drawn. Each file appears whole at the end or, if anything fails, not at all."""
+    import imageio.v3 as iio
+    with ExitStack() as stack:
+        files = [stack.enter_context(_replaced_at_end(path)) for path in paths]
+        gifs = [stack.enter_context(GifWriter(file, duration_ms=80)) for file in files] \
+            if frames else []
+        for k in range(frames or 1):
+            ctx = sp.Context(*size, samples=samples)
+            chosen.draw(ctx, Frame(model, k / (frames or 1)))
+            for index, image in enumerate(_images(ctx, len(paths) > 1)):
+                if frames:
+                    gifs[index].append(image)
+                else:
+                    iio.imwrite(files[index], image)
+            del ctx, image              # before the next frame's Context: one at a time
 
 
 def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh:
@@ -478,6 +524,29 @@ def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh:
                      f"+-{MAX_MESH_COORDINATE:g} load as they are (trimesh merges vertices "
                      f"on a 1e-8 grid of 64-bit integers)")
     return model
+
+
+def _images(ctx: sp.Context, buffers: bool) -> Iterator[np.ndarray]:
+    """The frame's pictures as (H, W, 3) uint8: the colour buffer and, with ``buffers``,
+    the depth and stencil buffers; made one after the other, as they are written."""
+    yield ctx.read_pixels()[..., :3]
+    if buffers:
+        yield depth_image(ctx.read_depth())
+        yield stencil_image(ctx.read_stencil())
+
+
+@contextmanager
+def _replaced_at_end(path: Path) -> Iterator[Path]:
+    """A temporary file next to ``path`` to write, renamed to ``path`` when the block
+    ends and removed if it fails: an error or Ctrl-C leaves no partial file, and an older
+    ``path`` as it was."""
+    temporary = path.with_name(f"{path.stem}.{os.getpid()}.partial{path.suffix}")
+    try:
+        yield temporary
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    os.replace(temporary, path)
 
 
 if __name__ == "__main__":

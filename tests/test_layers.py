@@ -20,7 +20,7 @@ LAYERS = (
     ("gl", ("softpipe.gl",)),
     ("lecture", ("softpipe.lecture",)),
     ("teaching", ("softpipe.teaching",)),
-    ("cli", ("softpipe.cli",)),
+    ("cli", ("softpipe.cli", "softpipe.gif")),
     ("apps", ("softpipe.demo", "softpipe.bench", "softpipe.report", "softpipe.examples",
               "softpipe.__main__")),
 )

@@ -92,6 +92,118 @@ def test_read_back_by_blocks_gives_the_values_of_the_whole_image(hdr, samples, m
         np.testing.assert_array_equal(ctx.read_pixels_float(), expected)
 
 
+# -- animations -------------------------------------------------------------------------
+
+def _flat(ctx: sp.Context, frame: demo.Frame) -> None:
+    """One colour per frame (a clear, no draw: nothing to compile)."""
+    ctx.clear_color(frame.phase, 0.5, 1.0 - frame.phase, 1.0)
+    ctx.clear(sp.COLOR_BUFFER_BIT)
+
+
+@pytest.fixture
+def flat_demo(monkeypatch):
+    monkeypatch.setitem(demo.DEMOS, "flat", demo.Demo("one colour per frame", _flat, (64, 48)))
+
+
+def _gif_peak(path, frames: int) -> int:
+    tracemalloc.start()
+    try:
+        assert demo.main(["flat", "--size", "128x128", "--frames", str(frames),
+                          "--out", str(path)]) == 0
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_demo_frames_stream_to_the_gif_instead_of_piling_up(tmp_path, flat_demo, capsys):
+    """Defect: ``--frames 360 --size 16384x16384`` kept every frame in a list, then
+    stacked them into one more copy, before writing the GIF. Now each frame goes to the
+    file as it is drawn: 40 frames peak where 4 do (one frame is 48 KiB here)."""
+    _gif_peak(tmp_path / "warm.gif", 2)
+    few, many = _gif_peak(tmp_path / "few.gif", 4), _gif_peak(tmp_path / "many.gif", 40)
+    assert many - few < 4 * 128 * 128 * 3, f"{(many - few) / MiB:.2f} MiB more for 40 frames"
+    with Image.open(tmp_path / "many.gif") as gif:
+        assert gif.n_frames == 40 and gif.size == (128, 128)
+        assert gif.info["duration"] == 80 and gif.info["loop"] == 0
+        gif.seek(39)
+        assert gif.convert("RGB").getpixel((5, 5))[0] > 200           # phase 39/40: red
+
+
+def test_identical_frames_are_one_frame_of_their_summed_time(tmp_path, monkeypatch, capsys):
+    """Guard: the streamed GIF keeps what Pillow did with a buffer that does not change
+    (the stencil of a turning figure): consecutive identical frames become one frame of
+    their summed duration."""
+    def still(ctx, frame):
+        _flat(ctx, demo.Frame(phase=0.0 if frame.phase < 0.5 else 1.0))
+    monkeypatch.setitem(demo.DEMOS, "still", demo.Demo("two colours", still))
+    out = tmp_path / "still.gif"
+    assert demo.main(["still", "--size", "16x8", "--frames", "6", "--out", str(out)]) == 0
+    durations = []
+    with Image.open(out) as gif:
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            durations.append(gif.info["duration"])
+    assert durations == [240, 240]
+
+
+class _Stop(Exception):
+    pass
+
+
+@pytest.mark.parametrize("error", [_Stop, KeyboardInterrupt])
+def test_a_run_that_fails_leaves_no_partial_file(tmp_path, monkeypatch, error):
+    """Guard: the GIF is written to a temporary file next to ``--out`` and renamed at
+    the end, so an error or Ctrl-C in frame 3 leaves the old file and nothing else."""
+    def failing(ctx, frame):
+        _flat(ctx, frame)
+        if frame.phase >= 0.3:
+            raise error()
+    monkeypatch.setitem(demo.DEMOS, "failing", demo.Demo("fails in frame 3", failing))
+    out = tmp_path / "anim.gif"
+    out.write_bytes(b"the previous run's")
+    with pytest.raises(error):
+        demo.main(["failing", "--size", "16x16", "--frames", "10", "--buffers",
+                   "--out", str(out)])
+    assert [p.name for p in tmp_path.iterdir()] == ["anim.gif"]
+    assert out.read_bytes() == b"the previous run's"
+
+
+@pytest.mark.parametrize("argv", [
+    ["lit", "--frames", "360", "--size", "16384x16384"],
+    ["mirror", "--frames", "5", "--size", "16384x16384"],
+    ["mirror", "--frames", "360", "--size", "2048x2048"],
+])
+def test_demo_refuses_animations_beyond_its_pixel_bound(argv, capsys, no_rendering):
+    """Defect: nothing bounded frames x width x height: 360 frames of 16384^2 (97 G
+    pixels) would have run for days. The bound is 2^30 pixels in all (4 frames of
+    16384^2, 360 of 1726^2), stated in --help."""
+    _refused(demo.main, argv, capsys, "--frames", "2^30")
+
+
+def test_demo_states_its_bounds_in_help(capsys):
+    with pytest.raises(SystemExit):
+        demo.main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "2^30" in text and "1e+10" in text
+
+
+def test_demo_refuses_a_framebuffer_beyond_memory_before_work(capsys, monkeypatch,
+                                                             no_rendering):
+    """Defect: ``--samples 16 --size 16384x16384`` (36 GiB of framebuffer) went on to
+    load and draw until the Context refused it with a traceback. Now exit 2 first."""
+    monkeypatch.setattr(demo, "physical_memory", lambda: 8 * 2**30)
+    _refused(demo.main, ["lit", "--size", "16384x16384", "--samples", "16"], capsys,
+             "GiB", "--samples")
+
+
+def test_demo_accepts_the_largest_still_image(monkeypatch, tmp_path, no_rendering):
+    """The bounds leave one 16384^2 frame at one sample allowed where memory allows it:
+    the checks pass and the run reaches the Context (refused here, by the fixture)."""
+    monkeypatch.setattr(demo, "physical_memory", lambda: 64 * 2**30)
+    with pytest.raises(AssertionError, match="a Context was made"):
+        demo.main(["lit", "--size", "16384x16384", "--out", str(tmp_path / "big.png")])
+
+
 # -- the report's arguments -------------------------------------------------------------
 
 @pytest.fixture
