@@ -15,10 +15,12 @@ the animation time ``frame.phase`` in [0, 1). See docs/demos.md.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -26,7 +28,9 @@ import numpy as np
 
 import softpipe as sp
 from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size, show_compiling
+from softpipe.gif import GifWriter
 from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
+from softpipe.pipeline.framebuffer import framebuffer_bytes, physical_memory
 from softpipe.pipeline.samples import SAMPLE_COUNTS
 from softpipe.shapes import checkered_floor, uv_sphere, wall
 from softpipe.teaching import depth_image, stencil_image
@@ -107,7 +111,12 @@ _PLACED: dict[tuple, tuple[trimesh.Trimesh, sp.Mesh]] = {}
 def _placed(model: trimesh.Trimesh, size: float, centre, bottom: float | None,
             rgb) -> sp.Mesh:
     """:func:`place` without the memo."""
+    if not np.isfinite(model.vertices).all():
+        raise ValueError("model: its vertices must be finite")
     model = model.copy()
+    # An exact power of two first brings every coordinate into [-1, 1], so the extents
+    # and the centre below cannot overflow (1e308 - -1e308 would).
+    model.vertices = np.ldexp(model.vertices, -np.frexp(np.abs(model.vertices).max())[1])
     model.apply_translation(-model.bounding_box.centroid)
     model.apply_scale(size / max(model.extents.max(), 1e-12))
     offset = np.array(centre, dtype=float)
@@ -200,16 +209,28 @@ def _shadow(ctx: sp.Context, frame: Frame) -> None:
     jet = None if frame.model is None else place(frame.model, 90.0,
                                                  centre=(0.0, shadow.JET_HEIGHT, 0.0))
     light = rotation(360.0 * frame.phase, 0.0, 1.0, 0.0) @ shadow.LIGHT_POSITION
-    left = ctx.width // 2
+
+    def view(scene, aspect: float) -> None:
+        shadow.set_up_view(ctx, eye=SHADOW_EYE, aspect=aspect)
+        scene(ctx, light, jet)
+    side_by_side(ctx, partial(view, shadow.render_scene),
+                 partial(view, shadow.render_scene_done_right))
+
+
+def side_by_side(ctx: sp.Context, left: Callable[[float], None],
+                 right: Callable[[float], None]) -> None:
+    """``left(aspect)`` drawn into the image's left half and ``right(aspect)`` into its
+    right half, each half the viewport and the scissor box in turn and ``aspect`` its
+    width / height; the whole image is the viewport again after. An image 1 pixel wide
+    has no left half: only ``right`` is drawn."""
+    half = ctx.width // 2
     ctx.enable(sp.SCISSOR_TEST)
-    for x, width, scene in ((0, left, shadow.render_scene),
-                            (left, ctx.width - left, shadow.render_scene_done_right)):
+    for x, width, draw in ((0, half, left), (half, ctx.width - half, right)):
         if width == 0:
             continue
         ctx.viewport(x, 0, width, ctx.height)
         ctx.scissor(x, 0, width, ctx.height)
-        shadow.set_up_view(ctx, eye=SHADOW_EYE, aspect=width / ctx.height)
-        scene(ctx, light, jet)
+        draw(width / ctx.height)
     ctx.disable(sp.SCISSOR_TEST)
     ctx.viewport(0, 0, ctx.width, ctx.height)
 
@@ -297,18 +318,13 @@ def _latlong_map() -> Texture2D:
 def _latlong(ctx: sp.Context, frame: Frame) -> None:
     """Two views of one mirror ball (slide 1a): the map's indices interpolated per
     vertex break where a triangle's vertices map across u = 0; per fragment they do not."""
-    left = ctx.width // 2
-    ctx.enable(sp.SCISSOR_TEST)
-    for x, width, variant in ((0, left, {"vertex_indices": True}),
-                              (left, ctx.width - left, {"per_fragment": True})):
-        ctx.viewport(x, 0, width, ctx.height)
-        ctx.scissor(x, 0, width, ctx.height)
+    def view(variant: dict, aspect: float) -> None:
         _environment_mapped(ctx, frame, sp.programs.reflection_program("latlong", **variant),
                             {"reflectivity": 1.0},
                             {"decalMap": checker_decal(8, 2), "environmentMap": _latlong_map()},
-                            default=_coarse_ball, aspect=width / ctx.height)
-    ctx.disable(sp.SCISSOR_TEST)
-    ctx.viewport(0, 0, ctx.width, ctx.height)
+                            default=_coarse_ball, aspect=aspect)
+    side_by_side(ctx, partial(view, {"vertex_indices": True}),
+                 partial(view, {"per_fragment": True}))
 
 
 @demo("spheremap", "sphere-map reflection: the map remade for each view from the cube map "
@@ -393,6 +409,26 @@ def _light_marker() -> sp.Mesh:
 
 # -- the command line -------------------------------------------------------------------
 
+MAX_ANIMATION_PIXELS = 2**30
+"""The most pixels ``--frames`` may draw in all, frames x width x height: 4 frames of
+16384 x 16384, 360 of 1726 x 1726. Drawing and encoding ran at 5 to 9 million pixels a
+second on 2 cores (docs/demos.md), so that is 2 to 4 minutes and a GIF of 50 to 120 MB;
+360 frames of 16384 x 16384 (97 G pixels) would take about 4 hours."""
+_PIXELS_BOUND = f"2^{MAX_ANIMATION_PIXELS.bit_length() - 1}"
+
+FRAME_BYTES_PER_PIXEL = {False: 24, True: 48}
+"""What a frame needs per pixel beyond its framebuffer, without and with ``--buffers``:
+the draw's working arrays, the read-back image, its RGB copy and Pillow's while it is
+encoded (with ``--buffers``, also the float64 steps of the depth picture). Peaks
+measured at 2048 x 2048 and 4096 x 4096 (lit, mirror, envmap, bump): up to 20 and 44."""
+
+MAX_MESH_COORDINATE = 1e10
+"""The largest |coordinate| of a ``--mesh``. trimesh merges a loaded mesh's vertices on
+a 1e-8 grid counted in 64-bit integers, which holds |x| < 2^63 * 1e-8 = 9.2e10: beyond,
+distinct vertices are merged into one without a word (and at 1e308 the sizes
+overflow)."""
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m softpipe.demo", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -400,12 +436,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the demo's)")
     parser.add_argument("--out", type=Path,
                         help="image path (default: NAME.png, or NAME.gif with --frames, here)")
-    parser.add_argument("--mesh", type=Path, help="a mesh file to use instead of the default model")
+    parser.add_argument("--mesh", type=Path,
+                        help=f"a mesh file to use instead of the default model (coordinates "
+                             f"within +-{MAX_MESH_COORDINATE:g})")
     parser.add_argument("--frames", type=parse_frames,
-                        help=f"write an animated GIF of this many frames (1..{MAX_FRAMES})")
+                        help=f"write an animated GIF of this many frames (1..{MAX_FRAMES}, "
+                             f"and frames x width x height at most {_PIXELS_BOUND})")
     parser.add_argument("--samples", type=int, choices=SAMPLE_COUNTS, default=1,
                         help="samples per pixel: 4 anti-aliases the edges as a GPU's 4x "
-                             "multisampling does (default 1)")
+                             "multisampling does (default 1); a frame's memory grows with "
+                             "them and must fit in this machine's")
     parser.add_argument("--buffers", action="store_true",
                         help="also write the depth buffer (grey) and the stencil buffer "
                              "(palette colours) next to the image, as NAME-depth, NAME-stencil")
@@ -418,35 +458,95 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or Path(f"{args.name}.{'gif' if animated else 'png'}")
     if animated and out.suffix.lower() != ".gif":
         parser.error(f"--frames writes an animated GIF: --out must end in .gif, got {out}")
-    model = None
-    if args.mesh is not None:
-        try:
-            model = load_model(args.mesh)
-        except ValueError as error:
-            parser.exit(2, f"{parser.prog}: error: {error}\n")
-    show_compiling()
+    if not out.parent.is_dir():
+        parser.error(f"--out: there is no folder {out.parent}")
     chosen = DEMOS[args.name]
-    size = args.size or chosen.size
-    images: dict[str, list[np.ndarray]] = {"": [], "-depth": [], "-stencil": []}
+    width, height = args.size or chosen.size
     count = args.frames or 1
-    for k in range(count):
-        ctx = sp.Context(*size, samples=args.samples)
-        chosen.draw(ctx, Frame(model, k / count))
-        images[""].append(ctx.read_pixels()[..., :3])
-        if args.buffers:
-            images["-depth"].append(depth_image(ctx.read_depth()))
-            images["-stencil"].append(stencil_image(ctx.read_stencil()))
-    import imageio.v3 as iio
-    for suffix, frames in images.items():
-        if not frames:
-            continue
-        path = out.with_name(f"{out.stem}{suffix}{out.suffix}")
-        if animated:
-            iio.imwrite(path, np.stack(frames), duration=80, loop=0)
-        else:
-            iio.imwrite(path, frames[0])
+    _check_resources(parser, width, height, count, args.samples, args.buffers)
+    model = None if args.mesh is None else _model_of(parser, args.mesh)
+    show_compiling()
+    suffixes = ("", "-depth", "-stencil") if args.buffers else ("",)
+    paths = [out.with_name(f"{out.stem}{suffix}{out.suffix}") for suffix in suffixes]
+    _render(chosen, model, (width, height), args.samples, args.frames, paths)
+    for path in paths:
         print(path.resolve())
     return 0
+
+
+def _check_resources(parser: argparse.ArgumentParser, width: int, height: int, count: int,
+                     samples: int, buffers: bool) -> None:
+    """Exit 2 before any work if ``count`` frames would draw more than
+    :data:`MAX_ANIMATION_PIXELS` or one frame would not fit in this machine's memory."""
+    if count * width * height > MAX_ANIMATION_PIXELS:
+        parser.error(f"--frames {count} of {width}x{height} would draw "
+                     f"{count * width * height:,} pixels; at most {_PIXELS_BOUND} in all")
+    needed = (framebuffer_bytes(width, height, False, samples)
+              + width * height * FRAME_BYTES_PER_PIXEL[buffers])
+    memory = physical_memory()
+    if memory is not None and needed > memory:
+        parser.error(f"--size, --samples: a {width}x{height} frame of {samples} sample(s) "
+                     f"needs about {needed / 2**30:.1f} GiB; this machine has "
+                     f"{memory / 2**30:.1f} GiB")
+
+
+def _render(chosen: Demo, model: trimesh.Trimesh | None, size: tuple[int, int],
+            samples: int, frames: int | None, paths: list[Path]) -> None:
+    """Draw the demo into ``paths`` (the image, then with three paths its depth and
+    stencil pictures): one PNG each, or with ``frames`` GIFs written as the frames are
+    drawn. Each file appears whole at the end or, if anything fails, not at all."""
+    import imageio.v3 as iio
+    with ExitStack() as stack:
+        files = [stack.enter_context(_replaced_at_end(path)) for path in paths]
+        gifs = [stack.enter_context(GifWriter(file, duration_ms=80)) for file in files] \
+            if frames else []
+        for k in range(frames or 1):
+            ctx = sp.Context(*size, samples=samples)
+            chosen.draw(ctx, Frame(model, k / (frames or 1)))
+            for index, image in enumerate(_images(ctx, len(paths) > 1)):
+                if frames:
+                    gifs[index].append(image)
+                else:
+                    iio.imwrite(files[index], image)
+            del ctx, image              # before the next frame's Context: one at a time
+
+
+def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh:
+    """The ``--mesh`` loaded, or exit 2 saying why it cannot be used."""
+    with np.errstate(over="ignore", invalid="ignore"):   # trimesh on huge coordinates
+        try:
+            model = load_model(path)
+        except ValueError as error:
+            parser.exit(2, f"{parser.prog}: error: {error}\n")
+    largest = float(np.abs(model.vertices).max())
+    if not largest <= MAX_MESH_COORDINATE:
+        parser.error(f"--mesh {path}: coordinates reach {largest:g}; at most "
+                     f"+-{MAX_MESH_COORDINATE:g} load as they are (trimesh merges vertices "
+                     f"on a 1e-8 grid of 64-bit integers)")
+    return model
+
+
+def _images(ctx: sp.Context, buffers: bool) -> Iterator[np.ndarray]:
+    """The frame's pictures as (H, W, 3) uint8: the colour buffer and, with ``buffers``,
+    the depth and stencil buffers; made one after the other, as they are written."""
+    yield ctx.read_pixels()[..., :3]
+    if buffers:
+        yield depth_image(ctx.read_depth())
+        yield stencil_image(ctx.read_stencil())
+
+
+@contextmanager
+def _replaced_at_end(path: Path) -> Iterator[Path]:
+    """A temporary file next to ``path`` to write, renamed to ``path`` when the block
+    ends and removed if it fails: an error or Ctrl-C leaves no partial file, and an older
+    ``path`` as it was."""
+    temporary = path.with_name(f"{path.stem}.{os.getpid()}.partial{path.suffix}")
+    try:
+        yield temporary
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    os.replace(temporary, path)
 
 
 if __name__ == "__main__":
