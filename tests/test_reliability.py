@@ -28,6 +28,10 @@ QUAD = sp.Mesh(np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0.0]]),
                colors=np.array([[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1], [1, 1, 1, 1.0]]))
 
 
+BLUE_QUAD = sp.Mesh(QUAD.positions, QUAD.triangles, colors=np.tile([0.0, 0.2, 1.0, 1.0], (4, 1)))
+"""The quad in colours below raises_on_red's threshold: it draws."""
+
+
 def color_vertex(attributes, uniforms):
     return sp.VertexOutput(attributes["position"] @ uniforms["modelViewProj"].T,
                            {"color": attributes["color"]})
@@ -116,6 +120,21 @@ def test_a_failing_program_is_undone_in_every_loop_variant(variant):
         ctx.draw(QUAD, sp.Program(color_vertex, raises_on_red))
     for buffer, values in zip(("color", "depth", "stencil"), before, strict=True):
         np.testing.assert_array_equal(ctx.read_samples(buffer), values)
+
+
+def test_checked_false_compiles_a_program_as_softpipe_s_own_with_the_same_image():
+    """The opt-out for a debugged program: the same pixels, no checks."""
+    fast = sp.fragment_program(varyings={"color": 4}, checked=False)(raises_on_red.function)
+    assert raises_on_red.checked and not fast.checked
+    images = []
+    for fragment in (raises_on_red, fast):
+        ctx = cleared_context()
+        ctx.draw(BLUE_QUAD,
+                 sp.Program(color_vertex, fragment))
+        images.append(ctx.read_pixels())
+    np.testing.assert_array_equal(*images)
+    with pytest.raises(TypeError, match="checked: expected True, False or None"):
+        sp.fragment_program(varyings={"color": 4}, checked="yes")(raises_on_red.function)
 
 
 def test_division_by_zero_follows_ieee_as_glsl_does():

@@ -61,13 +61,15 @@ class FragmentProgram:
     uniforms, textures : tuples of names, in parameter order.
     uniform_shapes : dict name -> the shape ``draw`` requires (``()`` a scalar), or None
         where the program declared only the name (any finite scalar or array).
-    checked : True for a program defined outside softpipe: its loop is compiled with
-        bounds checks and catches the program's exceptions (docs/reliability.md).
+    checked : its loop is compiled with bounds checks and catches the program's
+        exceptions (docs/reliability.md); by default True for a program defined outside
+        softpipe.
     """
 
     def __init__(self, function: Callable, varyings: Mapping[str, int],
                  uniforms: tuple[str, ...] | Mapping[str, tuple[int, ...]],
-                 textures: tuple[str, ...], derivatives: tuple[str, ...] = ()):
+                 textures: tuple[str, ...], derivatives: tuple[str, ...] = (),
+                 checked: bool | None = None):
         shapes = (dict(uniforms) if isinstance(uniforms, Mapping)
                   else dict.fromkeys(uniforms))
         for name, shape in shapes.items():
@@ -105,7 +107,10 @@ class FragmentProgram:
         # A user's program is compiled with bounds checks: an index past a uniform array
         # raises IndexError (reported as FragmentProgramError) instead of reading or
         # writing outside it. softpipe's own programs read only the shapes they declare.
-        self.checked = not (self.module == "softpipe" or self.module.startswith("softpipe."))
+        if checked is not None and not isinstance(checked, bool):
+            raise TypeError(f"checked: expected True, False or None, got {checked!r}")
+        self.checked = (not (self.module == "softpipe" or self.module.startswith("softpipe."))
+                        if checked is None else checked)
         self.kernel = njit(function, error_model="numpy", forceinline=True,
                            boundscheck=True if self.checked else None)
         self.varyings = dict(varyings)
@@ -134,7 +139,8 @@ class FragmentProgram:
 
 def fragment_program(varyings: Mapping[str, int] | None = None,
                      uniforms: tuple[str, ...] | Mapping[str, tuple[int, ...]] = (),
-                     textures: tuple[str, ...] = (), derivatives: tuple[str, ...] = ()):
+                     textures: tuple[str, ...] = (), derivatives: tuple[str, ...] = (),
+                     checked: bool | None = None):
     """Declare a fragment program, the way a Cg fragment entry point lists its inputs.
 
     >>> @fragment_program(varyings={"color": 4})
@@ -162,6 +168,12 @@ def fragment_program(varyings: Mapping[str, int] | None = None,
     derivatives : tuple of str
         Varyings whose ``NAME_dx``, ``NAME_dy`` (tuples of the same length) the program
         also receives.
+    checked : bool, optional
+        Bounds checks on and exceptions caught, each reported as
+        :class:`~softpipe.errors.FragmentProgramError` with the draw undone. The default,
+        None, checks every program defined outside softpipe; ``checked=False`` is your
+        promise that the program reads only within its arrays, for speed (an index out
+        of range then reads or writes outside the array, and may crash the process).
 
     Returns
     -------
@@ -172,7 +184,7 @@ def fragment_program(varyings: Mapping[str, int] | None = None,
     def wrap(function: Callable) -> FragmentProgram:
         declared = uniforms if isinstance(uniforms, Mapping) else tuple(uniforms)
         return FragmentProgram(function, varyings or {}, declared, tuple(textures),
-                               tuple(derivatives))
+                               tuple(derivatives), checked)
     return wrap
 
 
