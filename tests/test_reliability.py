@@ -385,15 +385,16 @@ def test_an_unwritable_cache_falls_back_with_one_warning(tmp_path, user_program,
         cache = tmp_path / "cache"              # the warm copy, made read-only
         for path in [cache, *cache.rglob("*")]:
             path.chmod(0o555 if path.is_dir() else 0o444)
-        if os.access(cache, os.W_OK):
-            pytest.skip("running as root: a read-only folder is still writable")
+        if os.access(cache, os.W_OK):           # root writes anyway: a read-only file system
+            cache = Path("/proc")
     else:
         (tmp_path / "file").write_text("")
         cache = tmp_path / "file" / "cache"
     try:
         red, warnings = draw_red(tmp_path, cache)
     finally:
-        for path in [cache, *cache.rglob("*")] if cache.is_dir() else []:
+        copy = tmp_path / "cache"
+        for path in [copy, *copy.rglob("*")] if copy.is_dir() else []:
             path.chmod(0o755)
     assert red == 128
     assert warnings.count("softpipe: cannot write the compile cache") == 1
