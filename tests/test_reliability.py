@@ -59,6 +59,11 @@ def divides_by_zero(color):
     return 1.0 / 0.0, 7 // 0, color[2], 1.0
 
 
+@sp.fragment_program()
+def no_arguments():
+    return 0.25, 0.5, 0.75, 1.0
+
+
 @sp.fragment_program(varyings={"color": 4})
 def three_values(color):
     return color[0], color[1], color[2]
@@ -135,6 +140,12 @@ def test_checked_false_compiles_a_program_as_softpipe_s_own_with_the_same_image(
     np.testing.assert_array_equal(*images)
     with pytest.raises(TypeError, match="checked: expected True, False or None"):
         sp.fragment_program(varyings={"color": 4}, checked="yes")(raises_on_red.function)
+
+
+def test_a_checked_program_without_arguments_draws():
+    ctx = cleared_context(8)
+    ctx.draw(QUAD, sp.Program(color_vertex, no_arguments))
+    assert tuple(ctx.read_pixels()[4, 4]) == (64, 128, 191, 255)
 
 
 def test_division_by_zero_follows_ieee_as_glsl_does():

@@ -413,7 +413,7 @@ def checked_program(args):
 '''
 CHECK_PARAMETERS = ", failure, failure_values"
 CHECKED_CALL = """\
-ok, src[0], src[1], src[2], src[3] = checked_program(({program_args},))
+ok, src[0], src[1], src[2], src[3] = checked_program({argument_tuple})
 if not ok and failure[tile, 0] < 0:
     failure[tile, 0], failure[tile, 1], failure[tile, 2] = t, x, y
     {record_values}
@@ -726,7 +726,8 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
         call = fill(CHECKED_CALL, record_values=_literal("\n".join(
             f"failure_values[tile, {j}] = {v}" for j, v in enumerate(scalars))))
     shade = fill(SHADE, interpolate=_literal("\n".join(lines)), call=call).format(
-        program_args=", ".join(args))
+        program_args=", ".join(args),
+        argument_tuple="(" + "".join(f"{arg}, " for arg in args) + ")")
     traced = {"trace_before": TRACE_BEFORE.format(**_TRACE_FIELD),
               "trace_after": fill(TRACE_AFTER, shade=_literal(shade)).format(**_TRACE_FIELD),
               "shade": shade + TRACE_PROGRAM.format(**_TRACE_FIELD)} if trace else {
