@@ -564,10 +564,8 @@ def rasterize(framebuffer: Framebuffer, setup: SetupTriangles, ops: FragmentOps,
         written = [(fb.color, features.color_write), (depth, features.depth_write),
                    (stencil, features.stencil_test)]
         saved = _saved_region(setup.bbox, [buffer for buffer, used in written if used])
-        width = max(1, sum(program.varyings.values())
-                    + 2 * sum(program.varyings[name] for name in program.derivatives))
         check = (np.full((tiles_x * tiles_y, 3), -1, dtype=np.int64),
-                 np.zeros((tiles_x * tiles_y, width)))
+                 np.zeros((tiles_x * tiles_y, max(1, sum(_recorded_sizes(program))))))
     first = 0
     while first < len(setup.bbox):
         tile_start, tile_tris, tile_work, first = bin_triangles(
@@ -629,6 +627,13 @@ def _compile_failure(program: FragmentProgram, error: TypingError) -> FragmentPr
         f"read-only")
 
 
+def _recorded_sizes(program: FragmentProgram) -> list[int]:
+    """The lengths of the tuples a failing fragment records in ``failure_values``, in
+    order: each varying, then each derivative's dx and dy (:data:`CHECKED_CALL`)."""
+    return [*program.varyings.values(),
+            *(program.varyings[name] for name in program.derivatives for _ in "xy")]
+
+
 def _program_failure(program: FragmentProgram, check: tuple, uniforms: tuple,
                      textures: tuple) -> FragmentProgramError:
     """The error for the first tile whose fragment failed: the program called again,
@@ -636,9 +641,7 @@ def _program_failure(program: FragmentProgram, check: tuple, uniforms: tuple,
     failure, values = check
     tile = int(np.flatnonzero(failure[:, 0] >= 0)[0])
     _, x, y = (int(v) for v in failure[tile])
-    sizes = [*program.varyings.values(),
-             *(program.varyings[name] for name in program.derivatives for _ in "xy")]
-    offsets = np.cumsum([0, *sizes])
+    offsets = np.cumsum([0, *_recorded_sizes(program)])
     arguments = [tuple(float(v) for v in values[tile, a:b])
                  for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
     cause: BaseException | None = None
