@@ -40,6 +40,7 @@ from .pipeline.trace import PixelHistory, PixelTrace
 from .programs.fixed_function import FIXED_FUNCTION
 from .programs.program import Program
 from .state import CLEAR_VALUES, FragmentOps, Lighting, Rasterization
+from .textures.preview import png_bytes
 from .validation import (
     boolean,
     enum,
@@ -596,6 +597,12 @@ class Context:
         if buffer not in ("color", "depth", "stencil"):
             raise ValueError(f"buffer: expected 'color', 'depth' or 'stencil', got {buffer!r}")
         return self.device.read_samples(buffer)
+
+    def _repr_png_(self) -> bytes:
+        """The colour buffer as :meth:`read_pixels` returns it (top row first, the resolve
+        of a multisample buffer, HDR clamped), without alpha, as PNG bytes: what a
+        notebook shows for a Context."""
+        return png_bytes(self.read_pixels())
 
     def save_png(self, path, alpha: bool = False) -> None:
         """Write the colour buffer as a PNG through imageio, top row first: RGB, or RGBA

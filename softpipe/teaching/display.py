@@ -1,6 +1,7 @@
 """Showing results in a notebook: a row of images as one PNG through ``IPython.display``
-(imageio encodes it), pixels enlarged by whole factors so nothing is smoothed, no plotting
-library needed.
+(:func:`softpipe.textures.preview.png_bytes` encodes it), pixels enlarged by whole
+factors so nothing is smoothed, no plotting library needed. Outside a Jupyter kernel
+(a script, a terminal) :func:`show` shows nothing.
 
     from softpipe.teaching.display import show
     show(ctx.read_pixels(), depth_image(ctx.read_depth()), titles=["colour", "depth"])
@@ -12,29 +13,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..textures.preview import as_rgb8, png_bytes
 from ..validation import integer
-
-
-def as_rgb8(image) -> np.ndarray:
-    """(H, W) grey, (H, W, 3) RGB or (H, W, 4) RGBA, uint8 or float in [0, 1] (clamped;
-    NaN black) -> (H, W, 3) uint8. Alpha is dropped: softpipe's images are opaque."""
-    image = np.asarray(image)
-    if image.ndim == 2:
-        image = image[..., None]
-    if image.ndim != 3 or image.shape[2] not in (1, 3, 4):
-        raise ValueError(f"image: expected (H, W), (H, W, 3) or (H, W, 4), got {image.shape}")
-    image = image[..., :3] if image.shape[2] != 1 else np.repeat(image, 3, axis=2)
-    if image.dtype == np.uint8:
-        return image
-    if image.dtype.kind not in "fiub":
-        raise ValueError(f"image: expected numbers, got {image.dtype}")
-    values = np.nan_to_num(image.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
-    return np.rint(np.clip(values, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
 def row(images: Sequence, scale: int = 1, gap: int = 4) -> np.ndarray:
     """The images side by side, each enlarged ``scale`` times (nearest), bottoms aligned
-    on a white background, ``gap`` white pixels apart: one (H, W, 3) uint8 image."""
+    on a white background, ``gap`` white pixels apart: one (H, W, 3) uint8 image. Each
+    image is anything :func:`~softpipe.textures.preview.as_rgb8` takes."""
     scale, gap = integer("scale", scale, minimum=1), integer("gap", gap, minimum=0)
     tiles = [np.repeat(np.repeat(as_rgb8(image), scale, axis=0), scale, axis=1)
              for image in images]
@@ -50,22 +36,26 @@ def row(images: Sequence, scale: int = 1, gap: int = 4) -> np.ndarray:
     return out
 
 
-def png(image) -> bytes:
-    """The image (anything :func:`as_rgb8` takes) as PNG bytes."""
-    import imageio.v3 as iio
-    return iio.imwrite("<bytes>", as_rgb8(image), extension=".png")
+def in_kernel() -> bool:
+    """Whether this runs in a Jupyter kernel (IPython's ``get_ipython()`` has a kernel),
+    the only place where ``IPython.display`` reaches a notebook; False without IPython."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return False
+    return getattr(get_ipython(), "kernel", None) is not None
 
 
 def show(*images, titles: Sequence[str] | None = None, scale: int = 2, gap: int = 4) -> None:
     """Show the images in one row (:func:`row`) in the notebook, with the titles printed
-    above them, left to right (outside IPython: nothing)."""
+    above them, left to right. Outside a Jupyter kernel (:func:`in_kernel`) the images
+    are checked and nothing is shown or printed."""
     if titles is not None and len(titles) != len(images):
         raise ValueError(f"titles: expected {len(images)}, got {len(titles)}")
-    data = png(row(images, scale, gap))
-    try:
-        from IPython.display import Image, display
-    except ImportError:
+    picture = row(images, scale, gap)
+    if not in_kernel():
         return
+    from IPython.display import Image, display
     if titles:
         print("  |  ".join(titles) if len(titles) > 1 else titles[0])
-    display(Image(data=data, format="png"))
+    display(Image(data=png_bytes(picture), format="png"))

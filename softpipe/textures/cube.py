@@ -93,3 +93,9 @@ class CubeMap(Sampled):
     def __repr__(self) -> str:
         return (f"<CubeMap {self.size}x{self.size}, {len(self._level_views())} level(s)"
                 f"{', seamless' if self.seamless else ''}>")
+
+    def _repr_png_(self) -> bytes:
+        """Level 0 as a PNG for notebooks: the horizontal cross with the faces' names
+        (:func:`~softpipe.textures.preview.labelled_cross`)."""
+        from .preview import labelled_cross, png_bytes
+        return png_bytes(labelled_cross(self))

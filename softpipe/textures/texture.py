@@ -228,6 +228,12 @@ class Texture2D(Sampled):
     def __repr__(self) -> str:
         return f"<Texture2D {self.width}x{self.height}, {len(self._level_views())} level(s)>"
 
+    def _repr_png_(self) -> bytes:
+        """Level 0 as a PNG for notebooks, t = 0 at the bottom
+        (:func:`~softpipe.textures.preview.texture_picture`)."""
+        from .preview import png_bytes, texture_picture
+        return png_bytes(texture_picture(self))
+
 
 def latlong_texture(image: ArrayLike, min_filter: int = LINEAR,
                     mag_filter: int = LINEAR) -> Texture2D:
