@@ -19,10 +19,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass
+from html import escape
 
 import numpy as np
 
 from .. import constants as gl
+from ..textures.preview import as_rgb8
 from ..validation import integer
 from .raster import TRACE_LAYOUT
 
@@ -147,7 +149,8 @@ class FragmentEvent:
 
 
 class PixelHistory(list):
-    """The events at pixel (x, y), oldest first; ``str()`` gives a table.
+    """The events at pixel (x, y), oldest first; ``str()`` and ``repr()`` give a table, a
+    notebook shows it as an HTML table with colour swatches.
 
     Parameters
     ----------
@@ -187,21 +190,58 @@ class PixelHistory(list):
                 lines.append(_fragment_row(event))
         return "\n".join(lines)
 
-    __str__ = format
+    __str__ = __repr__ = format
+
+    def _repr_html_(self) -> str:
+        """The table of :meth:`format` as HTML, each colour beside a swatch (notebooks)."""
+        width = len(_FRAGMENT_COLUMNS)
+        rows, call = [], None
+        for event in self:
+            if event.call is not call:
+                call = event.call
+                rows.append(f'<tr><th colspan="{width}" style="text-align:left">call '
+                            f"{call.index}: {escape(call.summary())}</th></tr>")
+                if isinstance(event, FragmentEvent):
+                    rows.append("<tr>" + "".join(f"<th>{escape(name)}</th>"
+                                                 for name, _ in _FRAGMENT_COLUMNS) + "</tr>")
+            if isinstance(event, ClearEvent):
+                rows.append(f'<tr><td colspan="{width}">&rarr; colour '
+                            f"{_swatch(event.color_after)}{escape(_color(event.color_after))}"
+                            f"  depth {_value(event.depth_after)}  stencil "
+                            f"{_value(event.stencil_after)}</td></tr>")
+            else:
+                cells = [escape(cell) for cell in _fragment_cells(event)]
+                cells[-2] = _swatch(event.program_color) + cells[-2]
+                cells[-1] = _swatch(event.color_after) + cells[-1]
+                rows.append("<tr>" + "".join(f"<td>{cell}</td>" for cell in cells) + "</tr>")
+        caption = (f"pixel ({self.x}, {self.y}) in GL window coordinates (y up): {len(self)} "
+                   f"events, final colour {_swatch(self.final_color)}"
+                   f"{escape(_color(self.final_color))}")
+        return (f'<table style="font-family:monospace"><caption style="text-align:left">'
+                f"{caption}</caption>{''.join(rows)}</table>")
 
 
-_FRAGMENT_HEADER = (f"    {'tri':>5}  {'barycentrics':<18}  {'depth':<9}  {'stencil':<9}  "
-                    f"{'s.test':<6}  {'d.test':<6}  {'program colour':<23}  colour after")
+_FRAGMENT_COLUMNS = (("tri", ">5"), ("barycentrics", "<18"), ("depth", "<9"),
+                     ("stencil", "<9"), ("s.test", "<6"), ("d.test", "<6"),
+                     ("program colour", "<23"), ("colour after", ""))
+"""The fragment rows' columns: name and text alignment/width."""
+
+_FRAGMENT_HEADER = "    " + "  ".join(f"{name:{align}}" for name, align in _FRAGMENT_COLUMNS)
+
+
+def _fragment_cells(event: FragmentEvent) -> list[str]:
+    """A fragment's row as text cells, one per column of :data:`_FRAGMENT_COLUMNS`."""
+    stencil = (f"{event.stencil_before} -> {event.stencil_after}"
+               if event.stencil_before is not None else "-")
+    return [str(event.triangle), " ".join(f"{b:.3f}" for b in event.barycentrics),
+            f"{event.depth:.6f}", stencil, _test(event.stencil_passed),
+            _test(event.depth_passed), " ".join(f"{c:.3f}" for c in event.program_color),
+            _color(event.color_after)]
 
 
 def _fragment_row(event: FragmentEvent) -> str:
-    bary = " ".join(f"{b:.3f}" for b in event.barycentrics)
-    stencil = (f"{event.stencil_before} -> {event.stencil_after}"
-               if event.stencil_before is not None else "-")
-    program = " ".join(f"{c:.3f}" for c in event.program_color)
-    return (f"    {event.triangle:>5}  {bary:<18}  {event.depth:<9.6f}  {stencil:<9}  "
-            f"{_test(event.stencil_passed):<6}  {_test(event.depth_passed):<6}  "
-            f"{program:<23}  {_color(event.color_after)}")
+    cells = zip(_fragment_cells(event), _FRAGMENT_COLUMNS, strict=True)
+    return "    " + "  ".join(f"{cell:{align}}" for cell, (_, align) in cells)
 
 
 def _test(outcome: bool | None) -> str:
@@ -210,6 +250,18 @@ def _test(outcome: bool | None) -> str:
 
 def _value(value) -> str:
     return "-" if value is None else f"{value:g}"
+
+
+def _swatch(color) -> str:
+    """A small square of ``color``'s RGB for the HTML table: 0..255 integers (an 8-bit
+    buffer) as they are, floats clamped to [0, 1] (NaN black); nothing for None."""
+    if color is None:
+        return ""
+    stored = all(isinstance(c, int) for c in color)
+    rgb = as_rgb8(np.array([[color[:3]]], dtype=np.uint8 if stored else np.float64))[0, 0]
+    return (f'<span style="display:inline-block;width:0.9em;height:0.9em;'
+            f'border:1px solid #888;margin-right:0.3em;vertical-align:middle;'
+            f'background:#{rgb[0]:02x}{rgb[1]:02x}{rgb[2]:02x}"></span>')
 
 
 def _color(color) -> str:
