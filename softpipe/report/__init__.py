@@ -8,5 +8,6 @@ scored against ground truths that are independent of the rasterizer (docs/report
 - :mod:`.runner`: one technique, every variant timed and scored;
 - :mod:`.output`: Markdown, CSV, JSON, plots (matplotlib, optional), progress bar;
 - :mod:`.notebook`: one technique run small and shown as its table in a notebook;
+- :mod:`.table`: the result a notebook gets back, printing as Markdown, shown as HTML;
 - :mod:`.__main__`: the command line.
 """

@@ -9,24 +9,27 @@ from __future__ import annotations
 
 import io
 
-from .output import Progress, markdown_table
+from ..teaching.display import in_kernel
+from .output import Progress
 from .runner import run_technique
+from .table import TechniqueTable
 from .techniques import TECHNIQUES
 
 
-def show_report(technique: str, size: tuple[int, int] = (64, 64), repeat: int = 5) -> dict:
+def show_report(technique: str, size: tuple[int, int] = (64, 64),
+                repeat: int = 5) -> TechniqueTable:
     """Run one technique of ``python -m softpipe.report`` at a small ``size`` and show its
-    error-against-time table (Markdown); returns the result (its ``rows`` as plain data).
-    The times are this machine's, now; docs/report.md has the 256 x 256 run."""
+    error-against-time table in the notebook (nothing outside a Jupyter kernel); returns
+    the result, a :class:`~softpipe.report.table.TechniqueTable` (a dict, its ``rows`` as
+    plain data, printing as the Markdown table). The times are this machine's, now;
+    docs/report.md has the 256 x 256 run."""
     if technique not in TECHNIQUES:
         raise ValueError(f"technique: expected one of {', '.join(TECHNIQUES)}, got "
                          f"{technique!r}")
     result = run_technique(TECHNIQUES[technique], size, repeat, Progress(1, io.StringIO()))
     result.pop("_reference_image")
-    table = markdown_table(result)
-    try:
-        from IPython.display import Markdown, display
-    except ImportError:
-        return result
-    display(Markdown(table))
-    return result
+    table = TechniqueTable(result)
+    if in_kernel():
+        from IPython.display import display
+        display(table)
+    return table

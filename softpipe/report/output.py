@@ -49,10 +49,21 @@ def _number(value, digits: int) -> str:
 
 def markdown_table(technique: dict) -> str:
     """One technique's section: title, scene, reference (and its check), the table."""
-    rows = technique["rows"]
-    iou = any(row.get("iou") is not None for row in rows)
-    lines = [f"## {technique['title']} (`{technique['name']}`, lecture {technique['lecture']})",
-             "", f"Scene: {technique['scene']}.", "",
+    header, rows = table_cells(technique)
+    lines = [f"## {technique['title']} (`{technique['name']}`, lecture {technique['lecture']})"]
+    for note in table_notes(technique):
+        lines += ["", note]
+    lines += ["", "| " + " | ".join(header) + " |",
+              "|" + "|".join(["---"] + ["---:"] * (len(header) - 3) + [":---:", "---"]) + "|"]
+    lines += ["| " + " | ".join(cells) + " |" for cells in rows]
+    if technique.get("plot"):
+        lines += ["", f"![{technique['name']}: error against time]({technique['plot']})"]
+    return "\n".join(lines) + "\n"
+
+
+def table_notes(technique: dict) -> list[str]:
+    """The sentences above a technique's table: its scene, reference and reference check."""
+    notes = [f"Scene: {technique['scene']}.",
              f"Reference ({technique['reference_kind']}): {technique['reference']} "
              f"(scene and reference built in {technique['setup_s']:.1f} s)."]
     check = technique.get("check")
@@ -61,11 +72,18 @@ def markdown_table(technique: dict) -> str:
                 f"{check['max_error']:.3f} (stated bound: RMSE <= {check['bound_rmse']})")
         if "float32_rmse" in check:
             text += f"; the geometry in float32 instead: RMSE {check['float32_rmse']:.1e}"
-        lines += ["", text + "."]
+        notes.append(text + ".")
+    return notes
+
+
+def table_cells(technique: dict) -> tuple[list[str], list[list[str]]]:
+    """A technique's table as text: the header and a row of cells per variant (the IoU
+    column only where a variant has one)."""
+    rows = technique["rows"]
+    iou = any(row.get("iou") is not None for row in rows)
     header = ["variant", "ms / frame", "min - max", "compile s", "RMSE", "PSNR dB",
               "max err", "> 1/255"] + (["IoU"] if iou else []) + ["Pareto", "note"]
-    lines += ["", "| " + " | ".join(header) + " |",
-              "|" + "|".join(["---"] + ["---:"] * (len(header) - 3) + [":---:", "---"]) + "|"]
+    table = []
     for row in rows:
         cells = [row["variant"], _number(row["median_ms"], 2),
                  f"{row['min_ms']:.2f} - {row['max_ms']:.2f}", _number(row["compile_s"], 2),
@@ -74,10 +92,8 @@ def markdown_table(technique: dict) -> str:
         if iou:
             cells.append(_number(row.get("iou"), 3))
         cells += ["yes" if row["pareto"] else "", row.get("note", "")]
-        lines.append("| " + " | ".join(cells) + " |")
-    if technique.get("plot"):
-        lines += ["", f"![{technique['name']}: error against time]({technique['plot']})"]
-    return "\n".join(lines) + "\n"
+        table.append(cells)
+    return header, table
 
 
 def write_csv(path: Path, techniques: list[dict]) -> None:
