@@ -28,6 +28,7 @@ import numpy as np
 
 from ..validation import finite_vector, integer
 from .cube import CubeMap
+from .hdr_files import is_hdr_file, read_hdr
 from .texture import MAX_TEXTURE_SIZE, Texture2D, latlong_texture
 
 
@@ -50,7 +51,26 @@ def read_image(name: str, path: str | PathLike) -> np.ndarray:
     ValueError naming ``name`` and the path and saying why in one line. imageio is
     imported here, not with softpipe (like the other writers and readers): 40 ms of
     every start-up.
+
+    Radiance ``.hdr`` and OpenEXR ``.exr`` files are read by
+    :func:`~softpipe.textures.hdr_files.read_hdr` instead (the extra ``hdr``; without it
+    an ImportError names the file and ``pip install "softpipe[hdr]"``): float32,
+    unclamped, the size checked from the header first as well.
     """
+    image = read_hdr(name, path) if is_hdr_file(path) else _read_ldr(name, path)
+    if image.ndim == 2:
+        image = image[:, :, None]
+    if image.ndim != 3 or image.shape[2] not in (1, 2, 3, 4):
+        raise ValueError(f"{name}: expected an (H, W) or (H, W, 1..4) image, "
+                         f"got shape {image.shape} from {path!s}")
+    if image.size == 0:
+        raise ValueError(f"{name}: {path!s} is an empty image")
+    return _luminance_to_rgb(_texel_values(name, path, image))
+
+
+def _read_ldr(name: str, path: str | PathLike) -> np.ndarray:
+    """Any other image file, decoded by imageio and Pillow after the header's size check
+    (:func:`read_image`'s rules)."""
     import imageio.v3 as iio
     from PIL import Image
     with warnings.catch_warnings():
@@ -72,14 +92,7 @@ def read_image(name: str, path: str | PathLike) -> np.ndarray:
                 image = np.asarray(iio.imread(path))
         except Exception as error:                  # so do imageio's plugins
             raise _unreadable(name, path, error) from None
-    if image.ndim == 2:
-        image = image[:, :, None]
-    if image.ndim != 3 or image.shape[2] not in (1, 2, 3, 4):
-        raise ValueError(f"{name}: expected an (H, W) or (H, W, 1..4) image, "
-                         f"got shape {image.shape} from {path!s}")
-    if image.size == 0:
-        raise ValueError(f"{name}: {path!s} is an empty image")
-    return _luminance_to_rgb(_texel_values(name, path, image))
+    return image
 
 
 class _Header(NamedTuple):
