@@ -167,6 +167,32 @@ def test_history_prints_as_a_table_and_converts_to_plain_data(traced_mirror):
     assert data[1]["call"]["state"]["stencil_func"] == "ALWAYS"
 
 
+def test_history_shows_as_html_with_a_swatch_per_colour(traced_mirror):
+    ctx, pixels, _ = traced_mirror
+    history = ctx.pixel_history(*pixels["reflection"][0])
+    html = history._repr_html_()
+    calls = {event.call.index for event in history}
+    draws = {event.call.index for event in history if isinstance(event, FragmentEvent)}
+    assert html.count("<tr>") == len(history) + len(calls) + len(draws)   # + headers
+    assert html.count("<span") == 1 + len(history) + sum(
+        isinstance(event, FragmentEvent) for event in history)      # + the final colour's
+    for event in history:
+        r, g, b = event.color_after[:3]
+        assert f"background:#{r:02x}{g:02x}{b:02x}" in html
+        assert f"call {event.call.index}: " in html
+    assert repr(history) == str(history)                           # the table, not a list
+
+
+def test_history_html_escapes_labels_and_clamps_float_swatches():
+    ctx = sp.Context(4, 4, hdr=True)
+    ctx.trace_pixels([(1, 1)])
+    ctx.color(2.0, 0.5, -1.0)
+    ctx.draw(triangles(WHOLE), label="<b>&")
+    html = ctx.pixel_history(1, 1)._repr_html_()
+    assert "draw &lt;b&gt;&amp;" in html and "<b>" not in html
+    assert html.count("background:#ff8000") == 3     # program colour, colour after, final
+
+
 # -- small scenes -----------------------------------------------------------------------
 def flat_context(size=(16, 16)):
     """Identity matrices: clip = object coordinates, no lighting, depth test LESS."""
