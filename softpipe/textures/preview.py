@@ -21,7 +21,8 @@ enlarged by a whole factor (nearest) so that the labels fit."""
 
 def as_rgb8(image) -> np.ndarray:
     """(H, W) grey, (H, W, 3) RGB or (H, W, 4) RGBA, uint8 or float in [0, 1] (clamped;
-    NaN black) -> (H, W, 3) uint8. Alpha is dropped: softpipe's images are opaque."""
+    NaN black) -> (H, W, 3) uint8, rint(255 v) in float32 (one copy of the image, which
+    is then converted in place). Alpha is dropped: softpipe's images are opaque."""
     image = np.asarray(image)
     if image.ndim == 2:
         image = image[..., None]
@@ -32,8 +33,11 @@ def as_rgb8(image) -> np.ndarray:
         return image
     if image.dtype.kind not in "fiub":
         raise ValueError(f"image: expected numbers, got {image.dtype}")
-    values = np.nan_to_num(image.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
-    return np.rint(np.clip(values, 0.0, 1.0) * 255.0).astype(np.uint8)
+    values = image.astype(np.float32)
+    np.nan_to_num(values, copy=False, nan=0.0, posinf=1.0, neginf=0.0)
+    np.clip(values, 0.0, 1.0, out=values)
+    values *= 255.0
+    return np.rint(values, out=values).astype(np.uint8)
 
 
 def png_bytes(image) -> bytes:
