@@ -21,7 +21,7 @@ LAYERS = (
     ("gl", ("softpipe.gl",)),
     ("lecture", ("softpipe.lecture",)),
     ("teaching", ("softpipe.teaching",)),
-    ("cli", ("softpipe.cli", "softpipe.gif")),
+    ("cli", ("softpipe.cli", "softpipe.animation")),
     ("apps", ("softpipe.demo", "softpipe.bench", "softpipe.report", "softpipe.examples",
               "softpipe.__main__")),
 )
