@@ -21,7 +21,6 @@ ratios within one run are steadier. Nothing here is a test.
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import subprocess
@@ -36,6 +35,7 @@ from functools import lru_cache
 import numpy as np
 
 import softpipe as sp
+from softpipe.cli import announce_compiling, parser_for
 from softpipe.lecture import mirror, shadow
 from softpipe.lecture.environment import procedural_environment
 from softpipe.lecture.envmaps import render_cube_map
@@ -290,6 +290,7 @@ FIRST_FRAME_SCRIPT = """
 import sys, time
 start = time.perf_counter()
 import softpipe as sp
+from softpipe.cli import announce_compiling, parser_for
 from softpipe.demo import DEMOS, Frame
 imported = time.perf_counter()
 entry = DEMOS[sys.argv[1]]
@@ -382,8 +383,7 @@ def print_multisampling(samples: int, repeat: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m softpipe.bench", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = parser_for("python -m softpipe.bench", __doc__)
     parser.add_argument("--repeat", type=int, default=10, help="timed frames per row (>= 3)")
     parser.add_argument("--quick", action="store_true",
                         help="only the 1k and 20k-triangle rows, and no first-frame runs")
@@ -403,6 +403,7 @@ def main(argv: list[str] | None = None) -> int:
                          f"{numba.config.NUMBA_NUM_THREADS}")
         numba.set_num_threads(args.threads)
         os.environ["LP_NUM_THREADS"] = str(args.threads)     # read when GL starts
+    announce_compiling()
     print(f"softpipe {sp.__version__}, numba {numba.__version__} with "
           f"{numba.get_num_threads()} threads, {os.cpu_count()} CPUs, "
           f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}, LP_NUM_THREADS="

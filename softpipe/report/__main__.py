@@ -13,7 +13,6 @@ reference images.
 
 from __future__ import annotations
 
-import argparse
 import datetime
 import os
 import platform
@@ -21,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..cli import parse_size
+from ..cli import Progress, announce_compiling, check_folder, parse_size, parser_for
 from . import output
 from .measure import MAX_REPEAT, MIN_REPEAT
 from .runner import run_technique
@@ -53,8 +52,7 @@ def _machine() -> dict[str, object]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m softpipe.report", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = parser_for("python -m softpipe.report", __doc__)
     parser.add_argument("techniques", nargs="*", metavar="TECHNIQUE",
                         help="techniques to run (default: all; --list names them)")
     parser.add_argument("--size", type=parse_size, default=(256, 256),
@@ -64,8 +62,11 @@ def main(argv: list[str] | None = None) -> int:
                         help=f"timed runs per variant after one warm-up, "
                              f"{MIN_REPEAT}..{MAX_REPEAT} (default {MIN_REPEAT})")
     parser.add_argument("--out", type=Path, default=Path("report"),
-                        help="output directory (default: ./report)")
+                        help="output folder, made if missing in a folder that exists "
+                             "(default: ./report)")
     parser.add_argument("--list", action="store_true", help="list the techniques and exit")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no compiling notice and no progress bar on stderr")
     args = parser.parse_args(argv)
     if args.list:
         for name, technique in TECHNIQUES.items():
@@ -82,18 +83,21 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--size: each side at least {MIN_SIDE} pixels, got "
                      f"{args.size[0]}x{args.size[1]}: smaller images leave too few pixels "
                      f"for the scores to mean anything")
-    try:
-        args.out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        parser.exit(2, f"{parser.prog}: error: cannot create --out {args.out}: {error}\n")
+    if args.out.exists() and not args.out.is_dir():
+        parser.error(f"--out {args.out}: is a file; give a folder")
+    check_folder(parser, "--out", args.out if args.out.is_dir() else args.out.parent)
+    args.out.mkdir(exist_ok=True)
     selected = [TECHNIQUES[name] for name in (args.techniques or TECHNIQUES)]
-    return write_report(selected, args.size, args.repeat, args.out)
+    announce_compiling(args.quiet)
+    return write_report(selected, args.size, args.repeat, args.out, args.quiet)
 
 
-def write_report(selected, size: tuple[int, int], repeat: int, out: Path) -> int:
-    """Run ``selected`` techniques and write every output into ``out``."""
+def write_report(selected, size: tuple[int, int], repeat: int, out: Path,
+                 quiet: bool = False) -> int:
+    """Run ``selected`` techniques and write every output into ``out`` (each file whole,
+    or, if the run fails, as it was); ``quiet``: no progress bar."""
     started = time.perf_counter()
-    progress = output.Progress(len(selected))
+    progress = Progress(len(selected), quiet=quiet)
     plots = output.plot_available()
     results = []
     for index, technique in enumerate(selected):
@@ -120,7 +124,7 @@ def write_report(selected, size: tuple[int, int], repeat: int, out: Path) -> int
     if not plots:
         header += ("\nmatplotlib is not installed (`pip install -e .[plot]`): tables only, "
                    "no plots.\n")
-    (out / "report.md").write_text(header + "\n" + "\n".join(
+    output.write_text(out / "report.md", header + "\n" + "\n".join(
         output.markdown_table(r) for r in results))
     output.write_csv(out / "report.csv", results)
     output.write_json(out / "report.json", report)

@@ -7,9 +7,8 @@ error-against-time table.
 
 from __future__ import annotations
 
-import io
-
-from .output import Progress, markdown_table
+from ..cli import Progress
+from .output import markdown_table
 from .runner import run_technique
 from .techniques import TECHNIQUES
 
@@ -21,7 +20,7 @@ def show_report(technique: str, size: tuple[int, int] = (64, 64), repeat: int = 
     if technique not in TECHNIQUES:
         raise ValueError(f"technique: expected one of {', '.join(TECHNIQUES)}, got "
                          f"{technique!r}")
-    result = run_technique(TECHNIQUES[technique], size, repeat, Progress(1, io.StringIO()))
+    result = run_technique(TECHNIQUES[technique], size, repeat, Progress(1, quiet=True))
     result.pop("_reference_image")
     table = markdown_table(result)
     try:

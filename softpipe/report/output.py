@@ -1,42 +1,20 @@
 """Writing the report: a Markdown table per technique, one CSV and one JSON of all rows,
-an error-against-time plot per technique (matplotlib, optional), reference images, and
-a plain-text progress bar on stderr."""
+an error-against-time plot per technique (matplotlib, optional) and reference images,
+each file written whole (:func:`softpipe.cli.replaced_at_end`)."""
 
 from __future__ import annotations
 
 import csv
 import json
 import math
-import sys
 from pathlib import Path
-from typing import TextIO
 
 import numpy as np
 
+from ..cli import replaced_at_end
+
 COLUMNS = ("technique", "variant", "median_ms", "min_ms", "max_ms", "spread", "compile_s",
            "rmse", "psnr", "max_error", "share_off", "iou", "pareto", "note")
-
-
-class Progress:
-    """``[#####.........] 2.4/11 technique: variant`` on one stderr line (a new line per
-    update where stderr is not a terminal); progress counts techniques, a technique's
-    variants as fractions of one."""
-
-    def __init__(self, total: int, stream: TextIO | None = None, width: int = 30):
-        self.total, self.width = max(total, 1), width
-        self.stream = sys.stderr if stream is None else stream
-        self.tty = getattr(self.stream, "isatty", lambda: False)()
-
-    def show(self, done: float, label: str) -> None:
-        filled = int(self.width * min(done / self.total, 1.0))
-        line = f"[{'#' * filled}{'.' * (self.width - filled)}] {done:.1f}/{self.total} {label}"
-        self.stream.write("\r" + line[:120].ljust(120) if self.tty else line + "\n")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
 
 
 def _number(value, digits: int) -> str:
@@ -81,7 +59,7 @@ def markdown_table(technique: dict) -> str:
 
 
 def write_csv(path: Path, techniques: list[dict]) -> None:
-    with open(path, "w", newline="") as stream:
+    with replaced_at_end(path) as temporary, open(temporary, "w", newline="") as stream:
         writer = csv.DictWriter(stream, fieldnames=COLUMNS, extrasaction="ignore")
         writer.writeheader()
         for technique in techniques:
@@ -101,7 +79,12 @@ def _finite(value):
 
 
 def write_json(path: Path, report: dict) -> None:
-    path.write_text(json.dumps(_finite(report), indent=2) + "\n")
+    write_text(path, json.dumps(_finite(report), indent=2) + "\n")
+
+
+def write_text(path: Path, text: str) -> None:
+    with replaced_at_end(path) as temporary:
+        temporary.write_text(text)
 
 
 def plot_available() -> bool:
@@ -140,11 +123,14 @@ def write_plot(path: Path, technique: dict) -> None:
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()
-    figure.savefig(path)
+    with replaced_at_end(path) as temporary:
+        figure.savefig(temporary)
     plt.close(figure)
 
 
 def write_image(path: Path, image: np.ndarray) -> None:
     """An (H, W, C) float image, top row first, as an RGB PNG."""
     import imageio.v3 as iio
-    iio.imwrite(path, np.rint(np.clip(image[..., :3], 0.0, 1.0) * 255).astype(np.uint8))
+    pixels = np.rint(np.clip(image[..., :3], 0.0, 1.0) * 255).astype(np.uint8)
+    with replaced_at_end(path) as temporary:
+        iio.imwrite(temporary, pixels)
