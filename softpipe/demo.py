@@ -1,8 +1,10 @@
-"""``python -m softpipe.demo NAME``: render a demo scene to a PNG, or to an animated GIF.
+"""``python -m softpipe.demo NAME``: render a demo scene to a PNG, or to an animation
+(GIF, WebP, APNG or MP4, by the extension of ``--out``).
 
     python -m softpipe.demo list
     python -m softpipe.demo mirror --size 640x480 --out mirror.png --buffers
     python -m softpipe.demo shadow --frames 24          # shadow.gif: the light circles
+    python -m softpipe.demo dispersion --frames 36 --out glass.webp   # exact colours
     python -m softpipe.demo mirror --mesh bunny.ply     # any mesh trimesh loads
     python -m softpipe.demo mirror --samples 4          # multisampled (anti-aliased)
 
@@ -15,10 +17,9 @@ the animation time ``frame.phase`` in [0, 1). See docs/demos.md.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from collections.abc import Callable, Iterator
-from contextlib import ExitStack, contextmanager
+from contextlib import ExitStack
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from pathlib import Path
@@ -27,8 +28,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import softpipe as sp
-from softpipe.cli import MAX_FRAMES, load_model, parse_frames, parse_size, show_compiling
-from softpipe.gif import GifWriter
+from softpipe.animation import WRITERS, mp4_available
+from softpipe.cli import (
+    MAX_FRAMES,
+    Progress,
+    announce_compiling,
+    check_output,
+    load_model,
+    parse_frames,
+    parse_size,
+    parser_for,
+    replaced_at_end,
+)
 from softpipe.lecture import mirror, procedural_environment, render_cube_map, shadow
 from softpipe.pipeline.framebuffer import framebuffer_bytes, physical_memory
 from softpipe.pipeline.samples import SAMPLE_COUNTS
@@ -62,27 +73,33 @@ class Frame:
 
 @dataclass(frozen=True)
 class Demo:
-    """A registered demo: the line ``list`` prints, the function drawing one frame and
-    the image size it is drawn at unless ``--size`` says otherwise."""
+    """A registered demo: the line ``list`` prints, the function drawing one frame, the
+    image size it is drawn at unless ``--size`` says otherwise and, for a demo that
+    cannot draw a ``--mesh``, why not (``--mesh`` is then refused)."""
 
     description: str
     draw: Callable[[sp.Context, Frame], None]
     size: tuple[int, int] = (640, 480)
+    no_mesh: str | None = None
 
 
 DEMOS: dict[str, Demo] = {}
 
 
-def demo(name: str, description: str, size: tuple[int, int] = (640, 480)):
-    """Register ``draw(ctx, frame)`` as ``python -m softpipe.demo NAME`` (a decorator)."""
+def demo(name: str, description: str, size: tuple[int, int] = (640, 480),
+         no_mesh: str | None = None):
+    """Register ``draw(ctx, frame)`` as ``python -m softpipe.demo NAME`` (a decorator);
+    ``no_mesh`` says why the demo cannot draw a ``--mesh``, for one that cannot."""
     if not isinstance(name, str) or not name.isidentifier() or name == "list" or name in DEMOS:
         raise ValueError(f"name: expected a new demo name other than 'list', got {name!r}")
     if not isinstance(description, str) or not description:
         raise TypeError(f"description: expected the line `list` prints, got {description!r}")
     size = (integer("size", size[0], minimum=1), integer("size", size[1], minimum=1))
+    if no_mesh is not None and (not isinstance(no_mesh, str) or not no_mesh):
+        raise TypeError(f"no_mesh: expected why --mesh cannot be drawn, got {no_mesh!r}")
 
     def register(draw: Callable[[sp.Context, Frame], None]):
-        DEMOS[name] = Demo(description, draw, size)
+        DEMOS[name] = Demo(description, draw, size, no_mesh)
         return draw
     return register
 
@@ -378,11 +395,11 @@ def _bricks() -> Texture2D:
 
 
 @demo("bump", "a bump-mapped brick wall (C8E1v/C8E2f, normalization cube map, diffuse + "
-      "specular); the light circles")
+      "specular); the light circles",
+      no_mesh="its program needs the flat wall's tangent space, which a mesh has not")
 def _bump(ctx: sp.Context, frame: Frame) -> None:
     """A brick height field's normal map lit per fragment (section 2); the light, a
-    small yellow sphere, circles in front of the wall. ``--mesh`` does not apply: the
-    program needs the flat wall's tangent space."""
+    small yellow sphere, circles in front of the wall."""
     angle = 2.0 * np.pi * frame.phase
     light = np.array([0.9 * np.cos(angle), 0.9 * np.sin(angle), 0.6])
     eye = np.array([0.0, 0.0, 2.6])
@@ -429,18 +446,27 @@ distinct vertices are merged into one without a word (and at 1e308 the sizes
 overflow)."""
 
 
+STILL_SUFFIXES = (".png", ".jpg", ".jpeg")
+"""The image files ``--out`` may name without ``--frames`` (imageio writes them)."""
+
+FRAME_MS = 80
+"""How long each frame of an animation shows (12.5 frames a second)."""
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m softpipe.demo", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = parser_for("python -m softpipe.demo", __doc__)
     parser.add_argument("name", choices=[*DEMOS, "list"], help="the demo to render, or list")
     parser.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT (default: the demo's)")
     parser.add_argument("--out", type=Path,
-                        help="image path (default: NAME.png, or NAME.gif with --frames, here)")
+                        help="image path, .png or .jpg (default: NAME.png, or NAME.gif with "
+                             "--frames, here); with --frames .gif, .webp (lossless), .apng "
+                             "or .mp4 (H.264, needs the extra mp4: pip install "
+                             "'softpipe[mp4]')")
     parser.add_argument("--mesh", type=Path,
                         help=f"a mesh file to use instead of the default model (coordinates "
-                             f"within +-{MAX_MESH_COORDINATE:g})")
+                             f"within +-{MAX_MESH_COORDINATE:g}); not for bump")
     parser.add_argument("--frames", type=parse_frames,
-                        help=f"write an animated GIF of this many frames (1..{MAX_FRAMES}, "
+                        help=f"write an animation of this many frames (1..{MAX_FRAMES}, "
                              f"and frames x width x height at most {_PIXELS_BOUND})")
     parser.add_argument("--samples", type=int, choices=SAMPLE_COUNTS, default=1,
                         help="samples per pixel: 4 anti-aliases the edges as a GPU's 4x "
@@ -449,29 +475,47 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--buffers", action="store_true",
                         help="also write the depth buffer (grey) and the stencil buffer "
                              "(palette colours) next to the image, as NAME-depth, NAME-stencil")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no compiling notice and no progress bar on stderr")
     args = parser.parse_args(argv)
     if args.name == "list":
         for name, entry in DEMOS.items():
             print(f"{name:12s} {entry.description}")
         return 0
-    animated = args.frames is not None
-    out = args.out or Path(f"{args.name}.{'gif' if animated else 'png'}")
-    if animated and out.suffix.lower() != ".gif":
-        parser.error(f"--frames writes an animated GIF: --out must end in .gif, got {out}")
-    if not out.parent.is_dir():
-        parser.error(f"--out: there is no folder {out.parent}")
     chosen = DEMOS[args.name]
+    if args.mesh is not None and chosen.no_mesh:
+        parser.error(f"--mesh: the {args.name} demo cannot draw a mesh: {chosen.no_mesh}")
     width, height = args.size or chosen.size
+    paths = _output_paths(parser, args.out, args.name, args.frames, args.buffers,
+                          (width, height))
     count = args.frames or 1
     _check_resources(parser, width, height, count, args.samples, args.buffers)
     model = None if args.mesh is None else _model_of(parser, args.mesh)
-    show_compiling()
-    suffixes = ("", "-depth", "-stencil") if args.buffers else ("",)
-    paths = [out.with_name(f"{out.stem}{suffix}{out.suffix}") for suffix in suffixes]
-    _render(chosen, model, (width, height), args.samples, args.frames, paths)
+    announce_compiling(args.quiet)
+    _render(chosen, model, (width, height), args.samples, args.frames, paths, args.quiet)
     for path in paths:
         print(path.resolve())
     return 0
+
+
+def _output_paths(parser: argparse.ArgumentParser, out: Path | None, name: str,
+                  frames: int | None, buffers: bool, size: tuple[int, int]) -> list[Path]:
+    """The files to write (the image, then with ``buffers`` its depth and stencil
+    pictures), each checked before any work (:func:`softpipe.cli.check_output`): exit 2
+    for a name without a known extension, a folder, a folder that is missing or cannot
+    be written, an MP4 without its extra or of an odd size."""
+    out = out or Path(f"{name}.{'gif' if frames else 'png'}")
+    suffixes = tuple(WRITERS) if frames else STILL_SUFFIXES
+    names = ("", "-depth", "-stencil") if buffers else ("",)
+    paths = [out.with_name(f"{out.stem}{extra}{out.suffix}") for extra in names]
+    for path in paths:
+        check_output(parser, "--out", path, suffixes)
+    if frames and out.suffix.lower() == ".mp4":
+        if not mp4_available():
+            parser.error(f"--out {out}: MP4 needs imageio-ffmpeg: pip install 'softpipe[mp4]'")
+        if size[0] % 2 or size[1] % 2:
+            parser.error(f"--size: MP4 needs an even width and height, got {size[0]}x{size[1]}")
+    return paths
 
 
 def _check_resources(parser: argparse.ArgumentParser, width: int, height: int, count: int,
@@ -491,24 +535,28 @@ def _check_resources(parser: argparse.ArgumentParser, width: int, height: int, c
 
 
 def _render(chosen: Demo, model: trimesh.Trimesh | None, size: tuple[int, int],
-            samples: int, frames: int | None, paths: list[Path]) -> None:
+            samples: int, frames: int | None, paths: list[Path], quiet: bool = False) -> None:
     """Draw the demo into ``paths`` (the image, then with three paths its depth and
-    stencil pictures): one PNG each, or with ``frames`` GIFs written as the frames are
-    drawn. Each file appears whole at the end or, if anything fails, not at all."""
+    stencil pictures): one image each, or with ``frames`` animations written as the
+    frames are drawn (:data:`softpipe.animation.WRITERS`, by extension), with a progress
+    bar. Each file appears whole at the end or, if anything fails, not at all."""
     import imageio.v3 as iio
     with ExitStack() as stack:
-        files = [stack.enter_context(_replaced_at_end(path)) for path in paths]
-        gifs = [stack.enter_context(GifWriter(file, duration_ms=80)) for file in files] \
-            if frames else []
+        files = [stack.enter_context(replaced_at_end(path)) for path in paths]
+        writers = [stack.enter_context(WRITERS[path.suffix.lower()](file, FRAME_MS))
+                   for path, file in zip(paths, files, strict=True)] if frames else []
+        progress = Progress(frames or 1, quiet=quiet or not frames)
         for k in range(frames or 1):
             ctx = sp.Context(*size, samples=samples)
             chosen.draw(ctx, Frame(model, k / (frames or 1)))
             for index, image in enumerate(_images(ctx, len(paths) > 1)):
                 if frames:
-                    gifs[index].append(image)
+                    writers[index].append(image)
                 else:
                     iio.imwrite(files[index], image)
             del ctx, image              # before the next frame's Context: one at a time
+            progress.show(k + 1, "frames")
+        progress.close()
 
 
 def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh:
@@ -533,20 +581,6 @@ def _images(ctx: sp.Context, buffers: bool) -> Iterator[np.ndarray]:
     if buffers:
         yield depth_image(ctx.read_depth())
         yield stencil_image(ctx.read_stencil())
-
-
-@contextmanager
-def _replaced_at_end(path: Path) -> Iterator[Path]:
-    """A temporary file next to ``path`` to write, renamed to ``path`` when the block
-    ends and removed if it fails: an error or Ctrl-C leaves no partial file, and an older
-    ``path`` as it was."""
-    temporary = path.with_name(f"{path.stem}.{os.getpid()}.partial{path.suffix}")
-    try:
-        yield temporary
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-    os.replace(temporary, path)
 
 
 if __name__ == "__main__":
