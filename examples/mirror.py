@@ -10,28 +10,29 @@ reflected through M = F^-1 S(1, -1, 1) F.
 
 from __future__ import annotations
 
-import argparse
+from pathlib import Path
 
 import softpipe as sp
-from softpipe.cli import parse_size
+from softpipe.cli import check_output, parse_size, parser_for, replaced_at_end
 from softpipe.lecture import mirror
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = parser_for("python examples/mirror.py", __doc__)
     parser.add_argument("--culling", action="store_true",
                         help="cull back faces, and front faces in the mirrored pass")
     parser.add_argument("--tilted", action="store_true",
                         help="a tilted mirror beside the figure, reflected through M")
     parser.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT")
-    parser.add_argument("--out", default="mirror.png", help="PNG path")
+    parser.add_argument("--out", type=Path, default=Path("mirror.png"), help="PNG path")
     args = parser.parse_args(argv)
+    check_output(parser, "--out", args.out, (".png",))
     ctx = sp.Context(*args.size)
     mirror.set_up_view(ctx)
     mirror.mirror(ctx, culling=args.culling,
                   plane=mirror.TILTED_MIRROR if args.tilted else None)
-    ctx.save_png(args.out)
+    with replaced_at_end(args.out) as temporary:
+        ctx.save_png(temporary)
     print(args.out)
     return 0
 

@@ -11,27 +11,28 @@ stencil buffer and darkened once, ``cached`` the ground and shadow from a textur
 
 from __future__ import annotations
 
-import argparse
+from pathlib import Path
 
 import softpipe as sp
-from softpipe.cli import parse_size
+from softpipe.cli import check_output, parse_size, parser_for, replaced_at_end
 from softpipe.lecture import shadow
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = parser_for("python examples/shadow.py", __doc__)
     parser.add_argument("--order", choices=[*shadow.ORDERS, "cached"], default="listing")
     parser.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT")
-    parser.add_argument("--out", default="shadow.png", help="PNG path")
+    parser.add_argument("--out", type=Path, default=Path("shadow.png"), help="PNG path")
     args = parser.parse_args(argv)
+    check_output(parser, "--out", args.out, (".png",))
     ctx = sp.Context(*args.size)
     shadow.set_up_view(ctx)
     if args.order == "cached":
         shadow.render_scene_cached(ctx, shadow.ShadowTexture())
     else:
         shadow.ORDERS[args.order](ctx)
-    ctx.save_png(args.out)
+    with replaced_at_end(args.out) as temporary:
+        ctx.save_png(temporary)
     print(args.out)
     return 0
 

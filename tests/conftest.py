@@ -185,3 +185,24 @@ def gl_twin():
     require_gl()
     from softpipe.gl import GLContext
     return GLContext
+
+
+def refused(main, argv, capsys, *words) -> str:
+    """Run a command line's ``main(argv)``: it must exit 2, before any work, with one
+    line naming ``words``; returns that line."""
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    message = capsys.readouterr().err.split("error: ", 1)[1]
+    assert message.count("\n") == 1, message
+    for word in words:
+        assert word in message, message
+    return message
+
+
+@pytest.fixture
+def no_rendering(monkeypatch):
+    """A Context may not even be made: the checks come before any work."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("a Context was made before the arguments were checked")
+    monkeypatch.setattr(sp, "Context", refuse)

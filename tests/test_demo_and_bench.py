@@ -106,15 +106,20 @@ def test_demo_frames_write_an_animated_gif_of_a_turning_figure(tmp_path, capsys)
     assert not np.array_equal(frames[0], frames[1])
 
 
-def test_demo_mesh_replaces_the_model_in_the_replays(tmp_path):
+def test_demo_mesh_replaces_the_model_in_every_demo_that_takes_one(tmp_path):
+    """Every demo but bump draws the --mesh instead of its model (bump refuses it:
+    tests/test_cli.py)."""
     path = tmp_path / "ball.ply"
     trimesh.creation.icosphere(subdivisions=2).export(path)
     model = demo.load_model(path)
-    for name in ("mirror", "shadow"):
+    takers = [name for name, entry in demo.DEMOS.items() if entry.no_mesh is None]
+    assert len(takers) == len(demo.DEMOS) - 1
+    for name in takers:
         ours, default = sp.Context(96, 64), sp.Context(96, 64)
         demo.DEMOS[name].draw(ours, demo.Frame(model))
         demo.DEMOS[name].draw(default, demo.Frame())
-        assert (np.abs(ours.read_pixels().astype(int) - default.read_pixels()) > 8).sum() > 100
+        assert (np.abs(ours.read_pixels().astype(int) - default.read_pixels()) > 8).sum() > 100, \
+            name
 
 
 def test_place_scales_centres_and_stands_a_model_on_a_plane():

@@ -13,28 +13,9 @@ from PIL import Image
 import softpipe as sp
 from softpipe import demo
 from softpipe.report import __main__ as report
+from tests.conftest import refused
 
 MiB = 2**20
-
-
-def _refused(main, argv, capsys, *words) -> None:
-    """Run ``main(argv)``: it must exit 2, before any work, with one line naming
-    ``words``."""
-    with pytest.raises(SystemExit) as exit_:
-        main(argv)
-    assert exit_.value.code == 2
-    message = capsys.readouterr().err.split("error: ", 1)[1]
-    assert message.count("\n") == 1, message
-    for word in words:
-        assert word in message, message
-
-
-@pytest.fixture
-def no_rendering(monkeypatch):
-    """A Context may not even be made: the checks come before any work."""
-    def refuse(*args, **kwargs):
-        raise AssertionError("a Context was made before the arguments were checked")
-    monkeypatch.setattr(sp, "Context", refuse)
 
 
 def _cleared(width: int, height: int, hdr: bool, samples: int) -> sp.Context:
@@ -105,7 +86,7 @@ def flat_demo(monkeypatch):
     monkeypatch.setitem(demo.DEMOS, "flat", demo.Demo("one colour per frame", _flat, (64, 48)))
 
 
-def _gif_peak(path, frames: int) -> int:
+def _peak(path, frames: int) -> int:
     tracemalloc.start()
     try:
         assert demo.main(["flat", "--size", "128x128", "--frames", str(frames),
@@ -115,18 +96,27 @@ def _gif_peak(path, frames: int) -> int:
         tracemalloc.stop()
 
 
-def test_demo_frames_stream_to_the_gif_instead_of_piling_up(tmp_path, flat_demo, capsys):
+@pytest.mark.parametrize("suffix", [".gif", ".webp", ".apng"])
+def test_demo_frames_stream_to_the_file_instead_of_piling_up(suffix, tmp_path, flat_demo,
+                                                              capsys):
     """Defect: ``--frames 360 --size 16384x16384`` kept every frame in a list, then
-    stacked them into one more copy, before writing the GIF. Now each frame goes to the
-    file as it is drawn: 40 frames peak where 4 do (one frame is 48 KiB here)."""
-    _gif_peak(tmp_path / "warm.gif", 2)
-    few, many = _gif_peak(tmp_path / "few.gif", 4), _gif_peak(tmp_path / "many.gif", 40)
+    stacked them into one more copy, before writing the GIF (and Pillow's WebP and APNG
+    writers keep every frame too). Now each frame goes to the file as it is drawn: 40
+    frames peak where 4 do (one frame is 48 KiB here)."""
+    _peak(tmp_path / f"warm{suffix}", 2)
+    few, many = _peak(tmp_path / f"few{suffix}", 4), _peak(tmp_path / f"many{suffix}", 40)
     assert many - few < 4 * 128 * 128 * 3, f"{(many - few) / MiB:.2f} MiB more for 40 frames"
-    with Image.open(tmp_path / "many.gif") as gif:
-        assert gif.n_frames == 40 and gif.size == (128, 128)
-        assert gif.info["duration"] == 80 and gif.info["loop"] == 0
-        gif.seek(39)
-        assert gif.convert("RGB").getpixel((5, 5))[0] > 200           # phase 39/40: red
+    with Image.open(tmp_path / f"many{suffix}") as animation:
+        assert animation.n_frames == 40 and animation.size == (128, 128)
+        animation.seek(39)
+        animation.load()
+        assert animation.info["duration"] == 80 and animation.info["loop"] == 0
+        red = animation.convert("RGB").getpixel((5, 5))
+        assert red[0] > 200                                           # phase 39/40: red
+        if suffix != ".gif":                                          # lossless: exact
+            ctx = sp.Context(8, 8)
+            _flat(ctx, demo.Frame(phase=39 / 40))
+            assert red == tuple(ctx.read_pixels()[5, 5, :3])
 
 
 def test_identical_frames_are_one_frame_of_their_summed_time(tmp_path, monkeypatch, capsys):
@@ -136,35 +126,38 @@ def test_identical_frames_are_one_frame_of_their_summed_time(tmp_path, monkeypat
     def still(ctx, frame):
         _flat(ctx, demo.Frame(phase=0.0 if frame.phase < 0.5 else 1.0))
     monkeypatch.setitem(demo.DEMOS, "still", demo.Demo("two colours", still))
-    out = tmp_path / "still.gif"
-    assert demo.main(["still", "--size", "16x8", "--frames", "6", "--out", str(out)]) == 0
-    durations = []
-    with Image.open(out) as gif:
-        for k in range(gif.n_frames):
-            gif.seek(k)
-            durations.append(gif.info["duration"])
-    assert durations == [240, 240]
+    for suffix in (".gif", ".webp", ".apng"):
+        out = tmp_path / f"still{suffix}"
+        assert demo.main(["still", "--size", "16x8", "--frames", "6", "--out", str(out)]) == 0
+        durations = []
+        with Image.open(out) as animation:
+            for k in range(animation.n_frames):
+                animation.seek(k)
+                animation.load()
+                durations.append(animation.info["duration"])
+        assert durations == [240, 240], suffix
 
 
 class _Stop(Exception):
     pass
 
 
+@pytest.mark.parametrize("suffix", [".gif", ".webp", ".apng"])
 @pytest.mark.parametrize("error", [_Stop, KeyboardInterrupt])
-def test_a_run_that_fails_leaves_no_partial_file(tmp_path, monkeypatch, error):
-    """Guard: the GIF is written to a temporary file next to ``--out`` and renamed at
-    the end, so an error or Ctrl-C in frame 3 leaves the old file and nothing else."""
+def test_a_run_that_fails_leaves_no_partial_file(tmp_path, monkeypatch, error, suffix):
+    """Guard: the animation is written to a temporary file next to ``--out`` and renamed
+    at the end, so an error or Ctrl-C in frame 3 leaves the old file and nothing else."""
     def failing(ctx, frame):
         _flat(ctx, frame)
         if frame.phase >= 0.3:
             raise error()
     monkeypatch.setitem(demo.DEMOS, "failing", demo.Demo("fails in frame 3", failing))
-    out = tmp_path / "anim.gif"
+    out = tmp_path / f"anim{suffix}"
     out.write_bytes(b"the previous run's")
     with pytest.raises(error):
         demo.main(["failing", "--size", "16x16", "--frames", "10", "--buffers",
                    "--out", str(out)])
-    assert [p.name for p in tmp_path.iterdir()] == ["anim.gif"]
+    assert [p.name for p in tmp_path.iterdir()] == [out.name]
     assert out.read_bytes() == b"the previous run's"
 
 
@@ -177,7 +170,7 @@ def test_demo_refuses_animations_beyond_its_pixel_bound(argv, capsys, no_renderi
     """Defect: nothing bounded frames x width x height: 360 frames of 16384^2 (97 G
     pixels) would have run for days. The bound is 2^30 pixels in all (4 frames of
     16384^2, 360 of 1726^2), stated in --help."""
-    _refused(demo.main, argv, capsys, "--frames", "2^30")
+    refused(demo.main, argv, capsys, "--frames", "2^30")
 
 
 def test_demo_states_its_bounds_in_help(capsys):
@@ -192,7 +185,7 @@ def test_demo_refuses_a_framebuffer_beyond_memory_before_work(capsys, monkeypatc
     """Defect: ``--samples 16 --size 16384x16384`` (36 GiB of framebuffer) went on to
     load and draw until the Context refused it with a traceback. Now exit 2 first."""
     monkeypatch.setattr(demo, "physical_memory", lambda: 8 * 2**30)
-    _refused(demo.main, ["lit", "--size", "16384x16384", "--samples", "16"], capsys,
+    refused(demo.main, ["lit", "--size", "16384x16384", "--samples", "16"], capsys,
              "GiB", "--samples")
 
 
@@ -217,7 +210,7 @@ def no_report(monkeypatch):
 @pytest.mark.parametrize("repeat", ["101", "1000000000"])
 def test_report_refuses_a_repeat_above_100(repeat, tmp_path, capsys, no_report):
     """Defect: ``--repeat`` had no upper bound (10^9 timed runs per variant)."""
-    _refused(report.main, ["--repeat", repeat, "--out", str(tmp_path)], capsys,
+    refused(report.main, ["--repeat", repeat, "--out", str(tmp_path)], capsys,
              "--repeat", "100")
     assert no_report == []
 
@@ -226,7 +219,7 @@ def test_report_refuses_a_repeat_above_100(repeat, tmp_path, capsys, no_report):
 def test_report_refuses_sizes_too_small_to_score(size, tmp_path, capsys, no_report):
     """Defect: ``--size 1x1`` scored 55 of 62 rows RMSE 0, PSNR inf (no pixel to score)
     without a word. Below 64 pixels a side the scores stop meaning anything."""
-    _refused(report.main, ["--size", size, "--out", str(tmp_path)], capsys, "--size", "64")
+    refused(report.main, ["--size", size, "--out", str(tmp_path)], capsys, "--size", "64")
     assert no_report == []
 
 
@@ -266,7 +259,7 @@ def test_demo_refuses_a_mesh_of_coordinates_beyond_1e10(huge, tmp_path, capsys, 
     (it rounds them to a 1e-8 grid in 64-bit integers). Exit 2, naming --mesh."""
     path = _obj(tmp_path / "huge.obj", (f"-{huge}", f"-{huge}", 0), (huge, f"-{huge}", 0),
                 (0, huge, huge))
-    _refused(demo.main, ["lit", "--mesh", path], capsys, "--mesh", "1e+10")
+    refused(demo.main, ["lit", "--mesh", path], capsys, "--mesh", "1e+10")
 
 
 @pytest.mark.parametrize("bad", ["inf", "nan"])
@@ -274,7 +267,7 @@ def test_demo_refuses_a_mesh_of_non_finite_coordinates(bad, tmp_path, capsys, no
     """Guard: trimesh drops the triangles with a non-finite vertex; with none left the
     mesh is refused, exit 2 naming --mesh."""
     path = _obj(tmp_path / "bad.obj", (0, 0, 0), (1, 0, 0), (bad, 1, 0))
-    _refused(demo.main, ["lit", "--mesh", path], capsys, "--mesh")
+    refused(demo.main, ["lit", "--mesh", path], capsys, "--mesh")
 
 
 def test_place_fits_a_model_of_huge_finite_coordinates():
