@@ -163,7 +163,10 @@ class WebPWriter(AnimationWriter):
     def _encode(self, frame: np.ndarray) -> bytes:
         from PIL import Image
         still = io.BytesIO()
-        Image.fromarray(frame).save(still, "WEBP", lossless=True, quality=70, method=4)
+        # effort 1 of 6, quality 50: on the dispersion demo's frames 47 ms a frame and
+        # 0.76 MB for 24 of 320 x 240; Pillow's default (4, 80) took 4x as long for 8 %
+        # less, 0 (the fastest) 10 ms for 28 % more
+        Image.fromarray(frame).save(still, "WEBP", lossless=True, quality=50, method=1)
         return b"".join(_riff(kind, payload)
                         for kind, payload in _riff_chunks(still.getvalue(), 12)
                         if kind in (b"ALPH", b"VP8 ", b"VP8L"))
@@ -282,9 +285,17 @@ class Mp4Writer:
         self.close()                 # after an error too: the caller removes the file
 
 
-def mp4_available() -> bool:
-    """Whether imageio-ffmpeg (the extra ``mp4``) is installed."""
-    return importlib.util.find_spec("imageio_ffmpeg") is not None
+def missing(suffix: str) -> str | None:
+    """What writing animations ending in ``suffix`` needs that is not installed, as a
+    sentence, or None: MP4 needs imageio-ffmpeg (the extra ``mp4``), WebP a Pillow built
+    with libwebp (its wheels are)."""
+    if suffix == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
+        return "MP4 needs imageio-ffmpeg: pip install 'softpipe[mp4]'"
+    if suffix == ".webp":
+        from PIL import features
+        if not features.check("webp"):
+            return "WebP needs a Pillow built with libwebp, as Pillow's wheels are"
+    return None
 
 
 WRITERS = {".gif": GifWriter, ".webp": WebPWriter, ".apng": ApngWriter, ".mp4": Mp4Writer}

@@ -39,13 +39,14 @@ def parser_for(prog: str, doc: str | None) -> argparse.ArgumentParser:
 
 
 _ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`(~?)([^`<]*?)\s*(?:<[^`>]*>)?`")
-"""A Sphinx role, ``:func:`name```, ``:mod:`~a.b``` or ``:doc:`title <target>```."""
+"""A Sphinx role: its name between colons, then its target in backquotes, which may
+start with a tilde (show the last part only) or be a title followed by <target>."""
 
 
 def plain_text(rst: str) -> str:
     """``rst`` with Sphinx roles and inline literals as the words they show, for
-    ``--help``: ``:func:`x``` is ``x``, ``:mod:`~a.b``` is ``b``, a ``literal`` loses its
-    double backquotes."""
+    ``--help``: a role shows its target (its last dotted part after a tilde, its title
+    where it has one), an inline literal loses its double backquotes."""
     def shown(match: re.Match) -> str:
         tilde, text = match.groups()
         return text.rsplit(".", 1)[-1] if tilde else text

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import softpipe as sp
-from softpipe.animation import WRITERS, mp4_available
+from softpipe.animation import WRITERS, missing
 from softpipe.cli import (
     MAX_FRAMES,
     Progress,
@@ -503,18 +503,18 @@ def _output_paths(parser: argparse.ArgumentParser, out: Path | None, name: str,
     """The files to write (the image, then with ``buffers`` its depth and stencil
     pictures), each checked before any work (:func:`softpipe.cli.check_output`): exit 2
     for a name without a known extension, a folder, a folder that is missing or cannot
-    be written, an MP4 without its extra or of an odd size."""
+    be written, a format whose writer is not installed, an MP4 of an odd size."""
     out = out or Path(f"{name}.{'gif' if frames else 'png'}")
     suffixes = tuple(WRITERS) if frames else STILL_SUFFIXES
     names = ("", "-depth", "-stencil") if buffers else ("",)
     paths = [out.with_name(f"{out.stem}{extra}{out.suffix}") for extra in names]
     for path in paths:
         check_output(parser, "--out", path, suffixes)
-    if frames and out.suffix.lower() == ".mp4":
-        if not mp4_available():
-            parser.error(f"--out {out}: MP4 needs imageio-ffmpeg: pip install 'softpipe[mp4]'")
-        if size[0] % 2 or size[1] % 2:
-            parser.error(f"--size: MP4 needs an even width and height, got {size[0]}x{size[1]}")
+    suffix = out.suffix.lower()
+    if frames and missing(suffix):
+        parser.error(f"--out {out}: {missing(suffix)}")
+    if frames and suffix == ".mp4" and (size[0] % 2 or size[1] % 2):
+        parser.error(f"--size: MP4 needs an even width and height, got {size[0]}x{size[1]}")
     return paths
 
 

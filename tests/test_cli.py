@@ -67,11 +67,15 @@ def test_demo_refuses_every_bad_output_path_before_any_work(tmp_path, capsys, no
     assert sorted(tmp_path.iterdir()) == before
 
 
-def test_demo_names_the_mp4_extra_when_it_is_missing(tmp_path, capsys, no_rendering,
-                                                     monkeypatch):
-    monkeypatch.setattr(demo, "mp4_available", lambda: False)
+def test_demo_names_what_a_format_needs_when_it_is_missing(tmp_path, capsys, no_rendering,
+                                                           monkeypatch):
+    from PIL import features
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)           # not installed
     refused(demo.main, ["lit", "--frames", "2", "--out", str(tmp_path / "a.mp4")], capsys,
-            "imageio-ffmpeg", "pip install 'softpipe[mp4]'")
+            "MP4 needs imageio-ffmpeg", "pip install 'softpipe[mp4]'")
+    monkeypatch.setattr(features, "check", lambda feature: feature != "webp")
+    refused(demo.main, ["lit", "--frames", "2", "--out", str(tmp_path / "a.webp")], capsys,
+            "WebP needs", "libwebp")
     assert list(tmp_path.iterdir()) == []
 
 
