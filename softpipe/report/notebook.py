@@ -7,10 +7,8 @@ error-against-time table.
 
 from __future__ import annotations
 
-import io
-
+from ..cli import Progress
 from ..teaching.display import in_kernel
-from .output import Progress
 from .runner import run_technique
 from .table import TechniqueTable
 from .techniques import TECHNIQUES
@@ -26,7 +24,7 @@ def show_report(technique: str, size: tuple[int, int] = (64, 64),
     if technique not in TECHNIQUES:
         raise ValueError(f"technique: expected one of {', '.join(TECHNIQUES)}, got "
                          f"{technique!r}")
-    result = run_technique(TECHNIQUES[technique], size, repeat, Progress(1, io.StringIO()))
+    result = run_technique(TECHNIQUES[technique], size, repeat, Progress(1, quiet=True))
     result.pop("_reference_image")
     table = TechniqueTable(result)
     if in_kernel():
