@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import color_array, float_array, index_array
+from .validation import color_array, finite_scalar, float_array, index_array
 
 
 @dataclass(frozen=True)
@@ -99,23 +99,44 @@ def _read_only(array: np.ndarray, given) -> np.ndarray:
     return array
 
 
-def as_mesh(mesh) -> Mesh:
-    """A :class:`Mesh` from a Mesh, a ``trimesh.Trimesh`` or a dict of the same fields.
+def as_mesh(mesh, crease_angle: float | None = None) -> Mesh:
+    """A :class:`Mesh` from a Mesh, a ``trimesh.Trimesh``, a ``trimesh.Scene`` or a dict
+    of the same fields.
 
-    From a Trimesh: vertices, faces, vertex normals, UVs of a texture visual and colours
-    of a per-vertex colour visual (face colours and the default grey are not taken).
+    From a Trimesh: vertices, faces, vertex normals, UVs of a texture visual and the
+    colours of a colour visual, per vertex or per face (the default grey is not taken).
+    Face colours are kept exact: each vertex is split into one per colour of the faces
+    around it (done here in NumPy; trimesh's own face-to-vertex conversion needs SciPy
+    and averages the colours). From a Scene (what ``trimesh.load`` of a GLB, glTF or
+    multi-body file returns): every triangle mesh of its graph, moved by its node's
+    transform, in one Mesh; texture coordinates only where every part has them, and
+    trimesh's default grey for the parts without colours where other parts have some.
 
     Parameters
     ----------
-    mesh : Mesh, trimesh.Trimesh or dict
+    mesh : Mesh, trimesh.Trimesh, trimesh.Scene or dict
         A dict has :class:`Mesh`'s fields as keys (``positions``, ``triangles`` and any
         of ``normals``, ``texcoords``, ``colors``).
+    crease_angle : float, optional
+        Degrees in [0, 180], for trimesh meshes and scenes. Where given, normals are
+        recomputed: a vertex is split along every edge whose faces meet at more than
+        this angle (their normals differ by more), and normals are averaged only among
+        the faces around it that are joined by smoother edges. 0 shades every face flat
+        (a box from an STL file shows its faces); 180 gives the smooth normals. Normals
+        a file carries are then not used.
 
     Returns
     -------
     Mesh
         ``mesh`` itself if it is one.
     """
+    if crease_angle is not None:
+        crease_angle = finite_scalar("crease_angle", crease_angle)
+        if not 0.0 <= crease_angle <= 180.0:
+            raise ValueError(f"crease_angle: expected degrees in [0, 180], got {crease_angle}")
+    if isinstance(mesh, Mesh | dict) and crease_angle is not None:
+        raise ValueError("crease_angle: applies to a trimesh.Trimesh or trimesh.Scene; a "
+                         "Mesh or dict gives its own normals")
     if isinstance(mesh, Mesh):
         return mesh
     if isinstance(mesh, dict):
@@ -128,13 +149,125 @@ def as_mesh(mesh) -> Mesh:
     except ImportError:  # pragma: no cover - trimesh is a dependency
         trimesh = None
     if trimesh is not None and isinstance(mesh, trimesh.Trimesh):
-        visual = mesh.visual
-        uv = getattr(visual, "uv", None) if visual.kind == "texture" else None
-        colors = visual.vertex_colors if visual.kind == "vertex" else None
-        normals = _vertex_normals(mesh) if len(mesh.faces) else None   # none to average
-        return Mesh(mesh.vertices, mesh.faces, normals=normals, texcoords=uv, colors=colors)
-    raise TypeError(f"mesh: expected a trimesh.Trimesh, a softpipe.Mesh or a dict, "
-                    f"got {type(mesh).__name__}")
+        return _from_trimesh(mesh, crease_angle)
+    if trimesh is not None and isinstance(mesh, trimesh.Scene):
+        return _from_scene(mesh, crease_angle)
+    raise TypeError(f"mesh: expected a trimesh.Trimesh, a trimesh.Scene, a softpipe.Mesh "
+                    f"or a dict, got {type(mesh).__name__}")
+
+
+def _from_trimesh(mesh, crease_angle: float | None) -> Mesh:
+    """:func:`as_mesh` of one Trimesh: its arrays as they are, or, with face colours or a
+    crease angle, one vertex per distinct (vertex, normal, colour) of the face corners."""
+    visual = mesh.visual
+    uv = getattr(visual, "uv", None) if visual.kind == "texture" else None
+    colors = visual.vertex_colors if visual.kind == "vertex" else None
+    if len(mesh.faces) == 0:                                   # no normals to average
+        return Mesh(mesh.vertices, mesh.faces, texcoords=uv, colors=colors)
+    if visual.kind != "face" and crease_angle is None:
+        return Mesh(mesh.vertices, mesh.faces, normals=_vertex_normals(mesh), texcoords=uv,
+                    colors=colors)
+    corner_vertex = mesh.faces.ravel()                         # (3T,): corner 3f + i
+    keys = [corner_vertex]
+    if crease_angle is None:
+        corner_normals = _vertex_normals(mesh)[corner_vertex]
+    else:
+        group = _smooth_groups(mesh, np.radians(crease_angle))
+        corner_normals = _group_normals(mesh, group)
+        keys.append(group)
+    if visual.kind == "face":                                 # uint8 RGBA, one int each
+        colors = np.repeat(np.asarray(visual.face_colors, dtype=np.uint8), 3, axis=0)
+        keys.append(colors.view(np.uint32).ravel())
+    elif colors is not None:
+        colors = np.asarray(colors)[corner_vertex]
+    _, first, inverse = np.unique(np.stack(keys, axis=1), axis=0, return_index=True,
+                                  return_inverse=True)
+    return Mesh(mesh.vertices[corner_vertex[first]], inverse.reshape(-1, 3),
+                normals=corner_normals[first],
+                texcoords=None if uv is None else np.asarray(uv)[corner_vertex[first]],
+                colors=None if colors is None else colors[first])
+
+
+def _smooth_groups(mesh, crease: float) -> np.ndarray:
+    """For each face corner (3f + i), the smallest corner of its smooth group: the
+    corners at the same vertex whose faces are joined through edges of dihedral angle
+    at most ``crease`` radians. Labels spread along those edges until they settle
+    (each pass also follows labels of labels, so a fan of k faces takes ~log k passes)."""
+    faces = mesh.faces
+    pairs = mesh.face_adjacency[mesh.face_adjacency_angles <= crease]       # (E, 2) faces
+    shared = mesh.face_adjacency_edges[mesh.face_adjacency_angles <= crease]  # (E, 2) vertices
+    left = [3 * pairs[:, 0] + np.argmax(faces[pairs[:, 0]] == shared[:, [k]], axis=1)
+            for k in (0, 1)]
+    right = [3 * pairs[:, 1] + np.argmax(faces[pairs[:, 1]] == shared[:, [k]], axis=1)
+             for k in (0, 1)]
+    left, right = np.concatenate(left), np.concatenate(right)
+    labels = np.arange(faces.size)
+    while True:
+        lowest = np.minimum(labels[left], labels[right])
+        settled = labels.copy()
+        np.minimum.at(settled, left, lowest)
+        np.minimum.at(settled, right, lowest)
+        settled = settled[settled]
+        if np.array_equal(settled, labels):
+            return labels
+        labels = settled
+
+
+def _group_normals(mesh, group: np.ndarray) -> np.ndarray:
+    """Each corner's normal: the angle-weighted face normals of its smooth group summed
+    (as trimesh weighs vertex normals), unit length (zero where they cancel)."""
+    from trimesh.triangles import angles
+    weighted = (mesh.face_normals[:, None, :] * angles(mesh.triangles)[:, :, None]).reshape(-1, 3)
+    summed = np.stack([np.bincount(group, weights=weighted[:, axis], minlength=len(group))
+                       for axis in range(3)], axis=1)[group]
+    return _unit_rows(summed)
+
+
+def _from_scene(scene, crease_angle: float | None) -> Mesh:
+    """:func:`as_mesh` of a Scene: its triangle meshes, each in its node's place, as one."""
+    import trimesh
+    parts = []
+    for node in scene.graph.nodes_geometry:
+        transform, name = scene.graph[node]
+        geometry = scene.geometry[name]
+        if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
+            parts.append(_transformed(_from_trimesh(geometry, crease_angle), transform))
+    if not parts:
+        raise ValueError("mesh: the trimesh.Scene holds no triangles")
+    texcoords = colors = None
+    if all(part.texcoords is not None for part in parts):
+        texcoords = np.concatenate([part.texcoords for part in parts])
+    if any(part.colors is not None for part in parts):
+        grey = trimesh.visual.DEFAULT_COLOR / 255.0
+        colors = np.concatenate([part.attributes()["color"] if part.colors is not None
+                                 else np.tile(grey, (len(part.positions), 1)) for part in parts])
+    return Mesh(np.concatenate([part.positions for part in parts]),
+                _concatenated_triangles(parts),
+                normals=np.concatenate([part.normals for part in parts]),
+                texcoords=texcoords, colors=colors)
+
+
+def _concatenated_triangles(parts: list[Mesh]) -> np.ndarray:
+    """The parts' triangles as indices into their concatenated vertices."""
+    offsets = np.cumsum([0] + [len(part.positions) for part in parts])
+    return np.concatenate([part.triangles + offsets[k] for k, part in enumerate(parts)])
+
+
+def _transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
+    """``mesh`` moved by a 4x4 affine ``transform``: positions by it, normals by its
+    inverse transpose; a mirroring transform (negative determinant) also reverses each
+    triangle, so the front stays counter-clockwise."""
+    linear = transform[:3, :3]
+    positions = mesh.positions[:, :3] @ linear.T + transform[:3, 3]
+    triangles = mesh.triangles if np.linalg.det(linear) >= 0 else mesh.triangles[:, ::-1]
+    return Mesh(positions, triangles, normals=_unit_rows(mesh.normals @ np.linalg.inv(linear)),
+                texcoords=mesh.texcoords, colors=mesh.colors)
+
+
+def _unit_rows(vectors: np.ndarray) -> np.ndarray:
+    """Rows scaled to unit length; zero rows stay zero."""
+    length = np.linalg.norm(vectors, axis=1, keepdims=True)
+    return np.divide(vectors, length, out=np.zeros_like(vectors), where=length > 0)
 
 
 def _vertex_normals(mesh) -> np.ndarray:
@@ -153,5 +286,4 @@ def _vertex_normals(mesh) -> np.ndarray:
     corners = mesh.faces.ravel()
     summed = np.stack([np.bincount(corners, weights=weighted[:, :, axis].ravel(),
                                    minlength=len(mesh.vertices)) for axis in range(3)], axis=1)
-    length = np.linalg.norm(summed, axis=1, keepdims=True)
-    return np.divide(summed, length, out=np.zeros_like(summed), where=length > 0)
+    return _unit_rows(summed)
