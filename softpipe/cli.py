@@ -57,8 +57,10 @@ TEXT_FORMATS = ("obj", "off")
 """Mesh formats that are text, which :func:`load_model` decodes itself."""
 
 
-def load_model(path: Path) -> trimesh.Trimesh:
-    """The mesh in ``path`` (any format trimesh loads); ValueError if there is none.
+def load_model(path: Path) -> trimesh.Trimesh | trimesh.Scene:
+    """The mesh in ``path`` (any format trimesh loads; a GLB, glTF or multi-body file as
+    the Scene trimesh returns, which ``as_mesh`` joins); ValueError if it holds no
+    triangles.
 
     OBJ and OFF files are decoded here, as UTF-8 or else as Latin-1 (in which every byte
     is a character; their numbers and keywords are ASCII either way): trimesh would turn
@@ -70,13 +72,14 @@ def load_model(path: Path) -> trimesh.Trimesh:
     kind = path.suffix.lower().lstrip(".")
     try:
         if kind in TEXT_FORMATS:
-            model = trimesh.load(io.StringIO(_text(path)), file_type=kind, force="mesh",
+            model = trimesh.load(io.StringIO(_text(path)), file_type=kind,
                                  resolver=trimesh.resolvers.FilePathResolver(path))
         else:
-            model = trimesh.load(path, force="mesh")
+            model = trimesh.load(path)   # not force="mesh": it copies (SciPy for face colours)
     except Exception as error:  # trimesh raises many kinds
         raise ValueError(f"cannot load --mesh {path}: {error}") from None
-    if not isinstance(model, trimesh.Trimesh) or len(model.faces) == 0:
+    parts = model.geometry.values() if isinstance(model, trimesh.Scene) else [model]
+    if not any(isinstance(part, trimesh.Trimesh) and len(part.faces) for part in parts):
         raise ValueError(f"cannot load --mesh {path}: it holds no triangles")
     return model
 

@@ -87,7 +87,7 @@ def demo(name: str, description: str, size: tuple[int, int] = (640, 480)):
     return register
 
 
-def place(model: trimesh.Trimesh, size: float, centre=(0.0, 0.0, 0.0),
+def place(model: trimesh.Trimesh | trimesh.Scene | sp.Mesh, size: float, centre=(0.0, 0.0, 0.0),
           bottom: float | None = None, rgb=(0.75, 0.78, 0.85)) -> sp.Mesh:
     """A copy of ``model`` scaled so its largest extent is ``size``, its bounding box
     centred on ``centre`` (or, with ``bottom``, standing on y = bottom); a mesh without
@@ -105,29 +105,30 @@ def place(model: trimesh.Trimesh, size: float, centre=(0.0, 0.0, 0.0),
     return mesh
 
 
-_PLACED: dict[tuple, tuple[trimesh.Trimesh, sp.Mesh]] = {}
+_PLACED: dict[tuple, tuple[trimesh.Trimesh | trimesh.Scene | sp.Mesh, sp.Mesh]] = {}
 
 
-def _placed(model: trimesh.Trimesh, size: float, centre, bottom: float | None,
-            rgb) -> sp.Mesh:
-    """:func:`place` without the memo."""
-    if not np.isfinite(model.vertices).all():
-        raise ValueError("model: its vertices must be finite")
-    model = model.copy()
+def _placed(model: trimesh.Trimesh | trimesh.Scene | sp.Mesh, size: float, centre,
+            bottom: float | None, rgb) -> sp.Mesh:
+    """:func:`place` without the memo. The model is converted first and its positions
+    moved in NumPy: a trimesh copy would convert face colours to vertex colours, which
+    needs SciPy."""
+    try:
+        mesh = sp.as_mesh(model)
+    except ValueError as error:
+        raise ValueError(f"model: {error}") from None
     # An exact power of two first brings every coordinate into [-1, 1], so the extents
     # and the centre below cannot overflow (1e308 - -1e308 would).
-    model.vertices = np.ldexp(model.vertices, -np.frexp(np.abs(model.vertices).max())[1])
-    model.apply_translation(-model.bounding_box.centroid)
-    model.apply_scale(size / max(model.extents.max(), 1e-12))
+    positions = mesh.positions[:, :3].astype(np.float64)
+    positions = np.ldexp(positions, -np.frexp(np.abs(positions).max())[1])
+    low, high = positions.min(axis=0), positions.max(axis=0)
+    positions = (positions - (low + high) / 2) * (size / max((high - low).max(), 1e-12))
     offset = np.array(centre, dtype=float)
     if bottom is not None:
-        offset[1] = bottom - model.bounds[0][1]
-    model.apply_translation(offset)
-    mesh = sp.as_mesh(model)
-    if mesh.colors is None:
-        mesh = sp.Mesh(mesh.positions, mesh.triangles, normals=mesh.normals,
-                       texcoords=mesh.texcoords, colors=np.tile(rgb, (len(mesh.positions), 1)))
-    return mesh
+        offset[1] = bottom - positions[:, 1].min()
+    colors = mesh.colors if mesh.colors is not None else np.tile(rgb, (len(positions), 1))
+    return sp.Mesh(positions + offset, mesh.triangles, normals=mesh.normals,
+                   texcoords=mesh.texcoords, colors=colors)
 
 
 def turned(mesh: sp.Mesh, degrees: float) -> sp.Mesh:
@@ -154,10 +155,14 @@ def look(ctx: sp.Context, eye, target, fovy: float, far: float,
     ctx.look_at(eye, target, (0.0, 1.0, 0.0))
 
 
+LIT_BLUE = (0.25, 0.45, 0.85)
+"""The lit model's ambient and diffuse colour where the mesh has no colours of its own."""
+
+
 @demo("lit", "a model lit by two fixed-function lights over a checkered floor; turns")
 def _lit_scene(ctx: sp.Context, frame: Frame) -> None:
     """A model lit by two GL 1.x lights above a checkered floor, fixed-function."""
-    model = _torus() if frame.model is None else place(frame.model, 1.2)
+    model = _torus() if frame.model is None else place(frame.model, 1.2, rgb=LIT_BLUE)
     ctx.clear_color(0.08, 0.09, 0.12, 1.0)
     ctx.clear(sp.COLOR_BUFFER_BIT | sp.DEPTH_BUFFER_BIT)
     ctx.enable(sp.DEPTH_TEST)
@@ -174,7 +179,8 @@ def _lit_scene(ctx: sp.Context, frame: Frame) -> None:
     ctx.light(sp.LIGHT1, sp.POSITION, (-2.0, 1.5, 1.0, 1.0))         # warm positional fill
     ctx.light(sp.LIGHT1, sp.DIFFUSE, (0.6, 0.4, 0.2, 1.0))
     ctx.light(sp.LIGHT1, sp.QUADRATIC_ATTENUATION, 0.1)
-    ctx.material(sp.FRONT_AND_BACK, sp.AMBIENT_AND_DIFFUSE, (0.25, 0.45, 0.85, 1.0))
+    ctx.enable(sp.COLOR_MATERIAL)            # the --mesh's own colours, else LIT_BLUE
+    ctx.color(*LIT_BLUE)
     ctx.material(sp.FRONT_AND_BACK, sp.SPECULAR, (0.9, 0.9, 0.9, 1.0))
     ctx.material(sp.FRONT_AND_BACK, sp.SHININESS, 40.0)
     ctx.push_matrix()
@@ -518,7 +524,7 @@ def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh:
             model = load_model(path)
         except ValueError as error:
             parser.exit(2, f"{parser.prog}: error: {error}\n")
-    largest = float(np.abs(model.vertices).max())
+    largest = float(np.abs(model.bounds).max())
     if not largest <= MAX_MESH_COORDINATE:
         parser.error(f"--mesh {path}: coordinates reach {largest:g}; at most "
                      f"+-{MAX_MESH_COORDINATE:g} load as they are (trimesh merges vertices "

@@ -159,6 +159,7 @@ def as_mesh(mesh, crease_angle: float | None = None) -> Mesh:
 def _from_trimesh(mesh, crease_angle: float | None) -> Mesh:
     """:func:`as_mesh` of one Trimesh: its arrays as they are, or, with face colours or a
     crease angle, one vertex per distinct (vertex, normal, colour) of the face corners."""
+    float_array("positions", mesh.vertices, (None, 3))          # finite, before normals
     visual = mesh.visual
     uv = getattr(visual, "uv", None) if visual.kind == "texture" else None
     colors = visual.vertex_colors if visual.kind == "vertex" else None
@@ -216,8 +217,8 @@ def _smooth_groups(mesh, crease: float) -> np.ndarray:
 def _group_normals(mesh, group: np.ndarray) -> np.ndarray:
     """Each corner's normal: the angle-weighted face normals of its smooth group summed
     (as trimesh weighs vertex normals), unit length (zero where they cancel)."""
-    from trimesh.triangles import angles
-    weighted = (mesh.face_normals[:, None, :] * angles(mesh.triangles)[:, :, None]).reshape(-1, 3)
+    face_normals, corner_angles = _face_geometry(mesh)
+    weighted = (face_normals[:, None, :] * corner_angles[:, :, None]).reshape(-1, 3)
     summed = np.stack([np.bincount(group, weights=weighted[:, axis], minlength=len(group))
                        for axis in range(3)], axis=1)[group]
     return _unit_rows(summed)
@@ -264,6 +265,19 @@ def _transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
                 texcoords=mesh.texcoords, colors=mesh.colors)
 
 
+def _face_geometry(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """trimesh's face normals (T, 3), zero for degenerate faces, and corner angles (T, 3),
+    computed from the vertices scaled by a power of two into [-1, 1]: exact, and the
+    cross products of coordinates beyond 1e154 cannot overflow."""
+    from trimesh.triangles import angles, normals
+    vertices = mesh.vertices
+    triangles = np.ldexp(vertices, -np.frexp(np.abs(vertices).max())[1])[mesh.faces]
+    unit, valid = normals(triangles)
+    face_normals = np.zeros((len(triangles), 3))
+    face_normals[valid] = unit
+    return face_normals, angles(triangles)
+
+
 def _unit_rows(vectors: np.ndarray) -> np.ndarray:
     """Rows scaled to unit length; zero rows stay zero."""
     length = np.linalg.norm(vectors, axis=1, keepdims=True)
@@ -281,8 +295,8 @@ def _vertex_normals(mesh) -> np.ndarray:
     """
     if "vertex_normals" in mesh._cache or importlib.util.find_spec("scipy") is not None:
         return mesh.vertex_normals
-    from trimesh.triangles import angles
-    weighted = mesh.face_normals[:, None, :] * angles(mesh.triangles)[:, :, None]  # (T, 3, 3)
+    face_normals, corner_angles = _face_geometry(mesh)
+    weighted = face_normals[:, None, :] * corner_angles[:, :, None]               # (T, 3, 3)
     corners = mesh.faces.ravel()
     summed = np.stack([np.bincount(corners, weights=weighted[:, :, axis].ravel(),
                                    minlength=len(mesh.vertices)) for axis in range(3)], axis=1)
