@@ -87,7 +87,7 @@ def demo(name: str, description: str, size: tuple[int, int] = (640, 480)):
     return register
 
 
-def place(model: trimesh.Trimesh | trimesh.Scene | sp.Mesh, size: float, centre=(0.0, 0.0, 0.0),
+def place(model: trimesh.Trimesh | trimesh.Scene, size: float, centre=(0.0, 0.0, 0.0),
           bottom: float | None = None, rgb=(0.75, 0.78, 0.85)) -> sp.Mesh:
     """A copy of ``model`` scaled so its largest extent is ``size``, its bounding box
     centred on ``centre`` (or, with ``bottom``, standing on y = bottom); a mesh without
@@ -105,16 +105,20 @@ def place(model: trimesh.Trimesh | trimesh.Scene | sp.Mesh, size: float, centre=
     return mesh
 
 
-_PLACED: dict[tuple, tuple[trimesh.Trimesh | trimesh.Scene | sp.Mesh, sp.Mesh]] = {}
+_PLACED: dict[tuple, tuple[trimesh.Trimesh | trimesh.Scene, sp.Mesh]] = {}
+
+CREASE_ANGLE = 60.0
+"""Degrees: a placed model's edges sharper than this are shaded as edges (a box shows
+flat faces); smoother ones, such as a scanned or subdivided surface's, stay smooth."""
 
 
-def _placed(model: trimesh.Trimesh | trimesh.Scene | sp.Mesh, size: float, centre,
+def _placed(model: trimesh.Trimesh | trimesh.Scene, size: float, centre,
             bottom: float | None, rgb) -> sp.Mesh:
-    """:func:`place` without the memo. The model is converted first and its positions
-    moved in NumPy: a trimesh copy would convert face colours to vertex colours, which
-    needs SciPy."""
+    """:func:`place` without the memo. The model is converted first (normals split at
+    :data:`CREASE_ANGLE`) and its positions moved in NumPy: a trimesh copy would convert
+    face colours to vertex colours, which needs SciPy."""
     try:
-        mesh = sp.as_mesh(model)
+        mesh = sp.as_mesh(model, crease_angle=CREASE_ANGLE)
     except ValueError as error:
         raise ValueError(f"model: {error}") from None
     # An exact power of two first brings every coordinate into [-1, 1], so the extents
