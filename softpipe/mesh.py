@@ -169,20 +169,18 @@ def _from_trimesh(mesh, crease_angle: float | None) -> Mesh:
         return Mesh(mesh.vertices, mesh.faces, normals=_vertex_normals(mesh), texcoords=uv,
                     colors=colors)
     corner_vertex = mesh.faces.ravel()                         # (3T,): corner 3f + i
-    keys = [corner_vertex]
     if crease_angle is None:
         corner_normals = _vertex_normals(mesh)[corner_vertex]
-    else:
-        group = _smooth_groups(mesh, np.radians(crease_angle))
-        corner_normals = _group_normals(mesh, group)
-        keys.append(group)
-    if visual.kind == "face":                                 # uint8 RGBA, one int each
+        key = corner_vertex.astype(np.int64)
+    else:                                  # a group lies at one vertex: it is the key
+        key = _smooth_groups(mesh, np.radians(crease_angle))
+        corner_normals = _group_normals(mesh, key)
+    if visual.kind == "face":              # the uint8 RGBA as 32 more bits of the key
         colors = np.repeat(np.asarray(visual.face_colors, dtype=np.uint8), 3, axis=0)
-        keys.append(colors.view(np.uint32).ravel())
+        key = (key << 32) | colors.view(np.uint32).ravel().astype(np.int64)
     elif colors is not None:
         colors = np.asarray(colors)[corner_vertex]
-    _, first, inverse = np.unique(np.stack(keys, axis=1), axis=0, return_index=True,
-                                  return_inverse=True)
+    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
     return Mesh(mesh.vertices[corner_vertex[first]], inverse.reshape(-1, 3),
                 normals=corner_normals[first],
                 texcoords=None if uv is None else np.asarray(uv)[corner_vertex[first]],
