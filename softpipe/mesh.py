@@ -193,19 +193,23 @@ def _smooth_groups(mesh, crease: float) -> np.ndarray:
     at most ``crease`` radians. Labels spread along those edges until they settle
     (each pass also follows labels of labels, so a fan of k faces takes ~log k passes)."""
     faces = mesh.faces
-    pairs = mesh.face_adjacency[mesh.face_adjacency_angles <= crease]       # (E, 2) faces
-    shared = mesh.face_adjacency_edges[mesh.face_adjacency_angles <= crease]  # (E, 2) vertices
-    left = [3 * pairs[:, 0] + np.argmax(faces[pairs[:, 0]] == shared[:, [k]], axis=1)
-            for k in (0, 1)]
-    right = [3 * pairs[:, 1] + np.argmax(faces[pairs[:, 1]] == shared[:, [k]], axis=1)
-             for k in (0, 1)]
-    left, right = np.concatenate(left), np.concatenate(right)
+    smooth = mesh.face_adjacency_angles <= crease
+    pairs, shared = mesh.face_adjacency[smooth], mesh.face_adjacency_edges[smooth]  # (E, 2)
+    # the corner of each face of a pair at each shared vertex: 4 corner pairs per edge
+    ends = [3 * pairs[:, side, None] + np.argmax(
+        faces[pairs[:, side]][:, None, :] == shared[:, :, None], axis=2) for side in (0, 1)]
+    nodes, others = np.concatenate([e.ravel() for e in ends]), np.concatenate(
+        [e.ravel() for e in ends[::-1]])                   # both directions of each pair
+    order = np.argsort(nodes, kind="stable")
+    nodes, others = nodes[order], others[order]
+    starts = np.flatnonzero(np.diff(nodes, prepend=-1))    # each node's run of neighbours
     labels = np.arange(faces.size)
+    if len(nodes) == 0:
+        return labels
+    heads = nodes[starts]
     while True:
-        lowest = np.minimum(labels[left], labels[right])
         settled = labels.copy()
-        np.minimum.at(settled, left, lowest)
-        np.minimum.at(settled, right, lowest)
+        settled[heads] = np.minimum(labels[heads], np.minimum.reduceat(labels[others], starts))
         settled = settled[settled]
         if np.array_equal(settled, labels):
             return labels

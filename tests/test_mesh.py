@@ -63,7 +63,8 @@ def _face_coloured_ply(path):
 
 
 def test_face_colours_from_a_ply_are_kept_exactly_without_scipy(tmp_path):
-    assert importlib.util.find_spec("scipy") is None             # trimesh's path would fail
+    """Where SciPy is missing (as in softpipe's venv), trimesh's visual.vertex_colors
+    raises "No module named 'scipy'"; as_mesh never asks for it."""
     colours = _face_coloured_ply(tmp_path / "box.ply")
     loaded = trimesh.load(tmp_path / "box.ply")
     assert loaded.visual.kind == "face"
@@ -108,7 +109,7 @@ def test_a_glb_scene_is_one_mesh_with_its_transforms_and_colours(tmp_path):
     scene = trimesh.load(path)
     assert isinstance(scene, trimesh.Scene) and len(scene.geometry) == 2
     mesh = sp.as_mesh(scene)
-    reference = scene.to_geometry()                   # trimesh's own concatenation
+    reference = trimesh.util.concatenate(scene.dump())   # trimesh's own, placed parts
     np.testing.assert_allclose(np.sort(mesh.positions[mesh.triangles].reshape(-1, 3), axis=0),
                                np.sort(reference.triangles.reshape(-1, 3), axis=0), atol=1e-6)
     np.testing.assert_allclose(mesh.positions.min(axis=0), [-0.5, -1.5, -0.5], atol=1e-6)
