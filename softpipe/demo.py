@@ -56,7 +56,7 @@ class Frame:
     the demo's own) at ``phase`` in [0, 1), the fraction of the animation gone by (0
     for a still image)."""
 
-    model: trimesh.Trimesh | None = None
+    model: trimesh.Trimesh | trimesh.Scene | None = None
     phase: float = 0.0
 
 
@@ -500,7 +500,7 @@ def _check_resources(parser: argparse.ArgumentParser, width: int, height: int, c
                      f"{memory / 2**30:.1f} GiB")
 
 
-def _render(chosen: Demo, model: trimesh.Trimesh | None, size: tuple[int, int],
+def _render(chosen: Demo, model: trimesh.Trimesh | trimesh.Scene | None, size: tuple[int, int],
             samples: int, frames: int | None, paths: list[Path]) -> None:
     """Draw the demo into ``paths`` (the image, then with three paths its depth and
     stencil pictures): one PNG each, or with ``frames`` GIFs written as the frames are
@@ -521,7 +521,7 @@ def _render(chosen: Demo, model: trimesh.Trimesh | None, size: tuple[int, int],
             del ctx, image              # before the next frame's Context: one at a time
 
 
-def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh:
+def _model_of(parser: argparse.ArgumentParser, path: Path) -> trimesh.Trimesh | trimesh.Scene:
     """The ``--mesh`` loaded, or exit 2 saying why it cannot be used."""
     with np.errstate(over="ignore", invalid="ignore"):   # trimesh on huge coordinates
         try:

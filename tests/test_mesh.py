@@ -206,3 +206,20 @@ def test_a_flat_lit_cube_face_is_one_colour_the_lambert_term(tmp_path):
     assert all(p[0] == p[1] == p[2] for p in drawn)              # grey material, white light
     values = set(int(p[0]) for p in drawn)                        # one per face
     assert len(values) == 3 and all(min(abs(v - e) for e in expected) <= 1 for v in values)
+
+
+def test_lit_demo_shows_a_face_coloured_ply_and_draws_a_glb_scene(tmp_path, capsys):
+    """--mesh of a face-coloured PLY (trimesh's load(force="mesh") needs SciPy for it)
+    lights the file's colours under COLOR_MATERIAL; a GLB Scene loads and draws."""
+    from softpipe import demo
+    _face_coloured_ply(tmp_path / "box.ply")
+    ctx = sp.Context(96, 72)
+    demo.DEMOS["lit"].draw(ctx, demo.Frame(demo.load_model(tmp_path / "box.ply")))
+    rgb = ctx.read_pixels()[..., :3].astype(int)
+    reddish = (rgb[..., 0] > 2 * rgb[..., 1] + 20) & (rgb[..., 0] > 2 * rgb[..., 2] + 20)
+    bluish = (rgb[..., 2] > rgb[..., 0] + 40) & (rgb[..., 1] > rgb[..., 0] + 20)
+    assert reddish.sum() > 50 and bluish.sum() > 50              # both face colours, lit
+    path, out = tmp_path / "two.glb", tmp_path / "two.png"
+    path.write_bytes(_two_box_scene().export(file_type="glb"))
+    assert demo.main(["lit", "--mesh", str(path), "--size", "64x48", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.strip() == str(out.resolve())
