@@ -481,7 +481,7 @@ class Context:
 
         Parameters
         ----------
-        mesh : trimesh.Trimesh, softpipe.Mesh or dict
+        mesh : trimesh.Trimesh, trimesh.Scene, softpipe.Mesh or dict
             N vertices (positions (N, 3) or (N, 4), optional normals (N, 3), texcoords
             (N, 2), colors (N, 3) or (N, 4)) and triangles (T, 3) of vertex indices.
             A Trimesh or dict is checked and copied into a Mesh at every draw (some 20 ms at

@@ -1,4 +1,4 @@
-"""Meshes as ``draw`` takes them: a ``trimesh.Trimesh`` or plain arrays.
+"""Meshes as ``draw`` takes them: a ``trimesh.Trimesh`` or ``trimesh.Scene``, or plain arrays.
 
 A :class:`Mesh` holds the vertex attributes the programs read, each an (N, k) array,
 and the triangles as (T, 3) vertex indices, counter-clockwise seen from the front
