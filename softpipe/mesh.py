@@ -173,8 +173,10 @@ def _from_trimesh(mesh, crease_angle: float | None) -> Mesh:
         corner_normals = _vertex_normals(mesh)[corner_vertex]
         key = corner_vertex.astype(np.int64)
     else:                                  # a group lies at one vertex: it is the key
-        key = _smooth_groups(mesh, np.radians(crease_angle))
-        corner_normals = _group_normals(mesh, key)
+        face_normals, corner_angles = _face_geometry(mesh)
+        key = _smooth_groups(mesh.faces, mesh.face_adjacency, mesh.face_adjacency_edges,
+                             face_normals, np.radians(crease_angle))
+        corner_normals = _group_normals(face_normals, corner_angles, key)
     if visual.kind == "face":              # the uint8 RGBA as 32 more bits of the key
         colors = np.repeat(np.asarray(visual.face_colors, dtype=np.uint8), 3, axis=0)
         key = (key << 32) | colors.view(np.uint32).ravel().astype(np.int64)
@@ -187,14 +189,15 @@ def _from_trimesh(mesh, crease_angle: float | None) -> Mesh:
                 colors=None if colors is None else colors[first])
 
 
-def _smooth_groups(mesh, crease: float) -> np.ndarray:
+def _smooth_groups(faces: np.ndarray, adjacency: np.ndarray, shared_edges: np.ndarray,
+                   face_normals: np.ndarray, crease: float) -> np.ndarray:
     """For each face corner (3f + i), the smallest corner of its smooth group: the
     corners at the same vertex whose faces are joined through edges of dihedral angle
     at most ``crease`` radians. Labels spread along those edges until they settle
     (each pass also follows labels of labels, so a fan of k faces takes ~log k passes)."""
-    faces = mesh.faces
-    smooth = mesh.face_adjacency_angles <= crease
-    pairs, shared = mesh.face_adjacency[smooth], mesh.face_adjacency_edges[smooth]  # (E, 2)
+    cosines = np.einsum("ij,ij->i", face_normals[adjacency[:, 0]], face_normals[adjacency[:, 1]])
+    smooth = cosines >= np.cos(crease)                     # angle between normals <= crease
+    pairs, shared = adjacency[smooth], shared_edges[smooth]                  # (E, 2) each
     # the corner of each face of a pair at each shared vertex: 4 corner pairs per edge
     ends = [3 * pairs[:, side, None] + np.argmax(
         faces[pairs[:, side]][:, None, :] == shared[:, :, None], axis=2) for side in (0, 1)]
@@ -216,10 +219,10 @@ def _smooth_groups(mesh, crease: float) -> np.ndarray:
         labels = settled
 
 
-def _group_normals(mesh, group: np.ndarray) -> np.ndarray:
+def _group_normals(face_normals: np.ndarray, corner_angles: np.ndarray,
+                   group: np.ndarray) -> np.ndarray:
     """Each corner's normal: the angle-weighted face normals of its smooth group summed
     (as trimesh weighs vertex normals), unit length (zero where they cancel)."""
-    face_normals, corner_angles = _face_geometry(mesh)
     weighted = (face_normals[:, None, :] * corner_angles[:, :, None]).reshape(-1, 3)
     summed = np.stack([np.bincount(group, weights=weighted[:, axis], minlength=len(group))
                        for axis in range(3)], axis=1)[group]
