@@ -1,5 +1,5 @@
 """softpipe: a software rasterizer that follows OpenGL's rules, for learning and for
-checking the classic real-time rendering techniques.
+checking the classic real-time rendering techniques::
 
     import trimesh
     import softpipe as sp

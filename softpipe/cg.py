@@ -13,7 +13,7 @@ The Cg Tutorial, appendix E (standard library) and chapter 7; the lecture's sect
 - ``refract``, ``refract_slide`` and ``fresnel_exact`` evaluate cosT2 = 1 - eta^2 (1 -
   cosI^2) as ``(1 - eta)(1 + eta) + (eta cosI)^2``, the same number without the
   cancellation of 1 - cosI^2 at grazing incidence: written literally it rounds to 0 for
-  |I.N| < 1e-8 when eta = 1 (T = 0 instead of I), here eta = 1 gives T = I exactly
+  ``|I.N| < 1e-8`` when eta = 1 (T = 0 instead of I), here eta = 1 gives T = I exactly
   (docs/stability.md);
 - ``fresnel_empirical`` raises a base that rounds below zero to 0, not to NaN.
 """
@@ -35,7 +35,7 @@ def dot(a, b) -> float:
 
 @njit(cache=True, error_model="numpy")
 def normalize(v):
-    """v / |v| without overflow or underflow: scaled by the largest |component| first (an
+    """``v / |v|`` without overflow or underflow: scaled by the largest ``|component|`` first (an
     infinite component counts as +-1, the finite ones then as 0). The zero vector for
     v = 0 or a NaN component."""
     x, y, z = v[0], v[1], v[2]
@@ -64,9 +64,9 @@ def reflect(i, n):
 @njit(cache=True, error_model="numpy")
 def cos_t_squared(eta: float, eta_cos_i: float) -> float:
     """cosT^2 = 1 - eta^2 (1 - cosI^2) as (1 - eta)(1 + eta) + (eta cosI)^2: equal in exact
-    arithmetic, but 1 - cosI^2 loses cosI^2 when |cosI| < 1e-8, so the literal form
+    arithmetic, but 1 - cosI^2 loses cosI^2 when ``|cosI| < 1e-8``, so the literal form
     rounds to 0 (total internal reflection) at grazing incidence even for eta = 1. Here
-    eta = 1 gives (eta cosI)^2 exactly, whose square root is |cosI| (IEEE sqrt)."""
+    eta = 1 gives (eta cosI)^2 exactly, whose square root is ``|cosI|`` (IEEE sqrt)."""
     return (1.0 - eta) * (1.0 + eta) + eta_cos_i * eta_cos_i
 
 
@@ -75,7 +75,7 @@ def refract(i, n, eta: float):
     """Cg's refract(I, N, etaRatio), I and N unit length (slide 3b):
 
     cosI = -I . N;  cosT2 = 1 - eta^2 (1 - cosI^2);
-    T = eta I + (eta cosI - sqrt(|cosT2|)) N;  return T * (cosT2 > 0).
+    T = eta I + (eta cosI - sqrt(``|cosT2|``)) N;  return T * (cosT2 > 0).
 
     cosT2 is evaluated by :func:`cos_t_squared` (eta = 1 gives T = I exactly).
     """

@@ -12,7 +12,7 @@ loaded. Other libraries' cached functions keep Numba's own locations: numba's
 configuration is not changed.
 
 A cache must never change an image or stop a draw (docs/reliability.md). So every file
-Numba keeps under softpipe's folder is checked when read (:class:`VerifiedCacheFile`:
+Numba keeps under softpipe's folder is checked when read (``VerifiedCacheFile``:
 a data file carries the SHA-256 of its contents), and one that cannot be read, is
 truncated or garbled is deleted and compiled again, with one warning naming the folder;
 a save that fails (a full disk) only warns. A cache folder that cannot be written (read
@@ -177,7 +177,7 @@ def install_keyed_cache() -> None:
     there: a locator tried before Numba's own ones that accepts only softpipe's files
     (Numba's locators decide where a cache lives; the classes and the list they are
     kept in are Numba's internals, the same since 0.5x), and Numba's cache file class
-    checked there (:class:`VerifiedCacheFile`, the same for other folders)."""
+    checked there (``VerifiedCacheFile``, the same for other folders)."""
     from numba.core import caching
 
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl      # numba < 0.61

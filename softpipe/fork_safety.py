@@ -6,7 +6,7 @@ Linux. libgomp's thread pool does not survive ``fork()``: once the parent has ru
 parallel kernel, Numba terminates a forked child at its first parallel kernel
 ("fork() called from a process already using GNU OpenMP"), and a
 ``multiprocessing.Pool`` whose workers die that way never returns. So a child forked
-after that point is marked (:func:`os.register_at_fork`), and :func:`check_not_forked`,
+after that point is marked (``os.register_at_fork``), and :func:`check_not_forked`,
 called before softpipe starts a parallel kernel, raises
 :class:`~softpipe.errors.ForkedProcessError` there instead, which the pool hands back
 to the parent. Children forked before the parent's first draw, and the "spawn" and

@@ -19,7 +19,7 @@ def checkered_floor(cells: int, half_size: float) -> Mesh:
     cells : int
         Quads along each side.
     half_size : float
-        The square spans |x|, |z| <= half_size.
+        The square spans ``|x|, |z| <= half_size``.
 
     Returns
     -------
@@ -43,7 +43,7 @@ def checkered_floor(cells: int, half_size: float) -> Mesh:
 
 
 def ground_square(half_size: float) -> Mesh:
-    """The square |x|, |z| <= half_size of the plane y = 0, two triangles counter-clockwise
+    """The square ``|x|, |z| <= half_size`` of the plane y = 0, two triangles counter-clockwise
     seen from above, normals +y.
 
     Parameters
@@ -61,7 +61,7 @@ def ground_square(half_size: float) -> Mesh:
 
 
 def wall(half_size: float = 1.0, cells: int = 1) -> Mesh:
-    """The square |x|, |y| <= half_size of the plane z = 0 facing +z, cells x cells quads,
+    """The square ``|x|, |y| <= half_size`` of the plane z = 0 facing +z, cells x cells quads,
     texture coordinates (s, t) from (0, 0) at (-h, -h) to (1, 1) at (h, h), normals +z:
     object space is C8E1v_bumpWall's tangent space (u = +x, v = +y, n = +z).
 

@@ -71,7 +71,7 @@ def scaling(x: float, y: float, z: float) -> np.ndarray:
 def rotation(angle_degrees: float, x: float, y: float, z: float) -> np.ndarray:
     """glRotatef: right-handed rotation by ``angle_degrees`` about the unit axis.
 
-    R = u u^T + cos(a) (I - u u^T) + sin(a) [u]x, with u = (x, y, z) / |(x, y, z)|
+    R = u u^T + cos(a) (I - u u^T) + sin(a) [u]x, with ``u = (x, y, z) / |(x, y, z)|``
     (OpenGL 2.1 spec, eq. 2.7).
 
     Parameters
@@ -223,7 +223,7 @@ def look_at(eye, center, up) -> np.ndarray:
 
 @_finite
 def planar_reflection(normal, point) -> np.ndarray:
-    """The mirror matrix of the plane through ``point`` with ``normal`` (Sík tükröződés):
+    """The mirror matrix of the plane through ``point`` with ``normal`` (Sík tükröződés)::
 
         M = [[I - 2 n n^T, 2 (n . p) n], [0, 1]],   n = normal / |normal|,
 

@@ -83,7 +83,7 @@ def real_array(name: str, value) -> np.ndarray:
     """``value`` as an array of ints or floats, any shape, else TypeError naming ``name``.
 
     An ndarray is returned as it is if its dtype is an integer or float one; a sequence
-    is checked item by item (:func:`_is_real`), so a bool, string, Decimal or complex
+    is checked item by item (``_is_real``), so a bool, string, Decimal or complex
     number among numbers is refused instead of converted.
     """
     if not isinstance(value, np.ndarray):

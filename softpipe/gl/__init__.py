@@ -1,4 +1,4 @@
-"""The GL device: softpipe's API drawn by a real OpenGL (Mesa llvmpipe through EGL).
+"""The GL device: softpipe's API drawn by a real OpenGL (Mesa llvmpipe through EGL)::
 
     import softpipe as sp
     from softpipe.gl import GLDevice
@@ -10,7 +10,7 @@
 
 A Context on the :class:`GLDevice` takes every call a softpipe Context takes (it is
 one; :class:`GLContext` is the shorthand ``GLContext(w, h)``); ``draw`` takes
-``program=None`` (fixed function, in GLSL), a :class:`softpipe.Program` with a GLSL half
+``program=None`` (fixed function, in GLSL), a :class:`softpipe.programs.Program` with a GLSL half
 (the lecture's programs carry theirs) or a bare :class:`GLSLProgram`. Needs the ``gl``
 extra (moderngl) and an EGL driver; :func:`available` says whether there is one.
 :mod:`softpipe.gl.lecture` gives the lecture's programs' GLSL alone (docs/glsl.md).

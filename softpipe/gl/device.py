@@ -18,7 +18,7 @@ multisampling, and the capabilities softpipe lacks (dithering, sRGB, alpha to
 coverage ...) off. Nothing
 GL-side is assumed to persist between calls, so two GL devices can be interleaved.
 
-Capabilities: the device draws any :class:`softpipe.Program` that carries a GLSL half
+Capabilities: the device draws any :class:`softpipe.programs.Program` that carries a GLSL half
 (``program.glsl``: the lecture's programs do), a bare
 :class:`~softpipe.programs.glsl.GLSLProgram`, or the fixed-function pipeline in GLSL; it
 keeps no per-fragment record, so ``can_trace`` is False and ``Context.trace_pixels``
@@ -142,10 +142,10 @@ class GLDevice:
         history, is not used: GL draws are not traced).
 
         ``program`` is :data:`~softpipe.programs.FIXED_FUNCTION` (drawn by the GLSL of
-        :mod:`softpipe.gl.fixed_function`), a :class:`softpipe.Program` with a GLSL half,
+        :mod:`softpipe.gl.fixed_function`), a :class:`softpipe.programs.Program` with a GLSL half,
         or a :class:`GLSLProgram`. Its uniforms are set by name from ``uniforms``, and
-        each sampler uniform is bound to ``textures[name]`` (a :class:`softpipe.textures.
-        Texture2D` for a sampler2D, a :class:`~softpipe.textures.CubeMap` for a
+        each sampler uniform is bound to ``textures[name]`` (a :class:`~softpipe.textures.Texture2D`
+        for a sampler2D, a :class:`~softpipe.textures.CubeMap` for a
         samplerCube) with its texels, mip levels and sampler state
         (:mod:`softpipe.gl.textures`).
         """

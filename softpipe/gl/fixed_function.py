@@ -1,5 +1,5 @@
 """The fixed-function pipeline of OpenGL 1.x in GLSL 330 core: the GL twin of
-:mod:`softpipe.programs.fixed_function`.
+``softpipe.programs.fixed_function``.
 
 A core profile has no glLight or glMaterial, so the vertex shader computes the same
 per-vertex (Gouraud) lighting equation, line for line as ``lit_colors`` does:
@@ -9,7 +9,7 @@ per-vertex (Gouraud) lighting equation, line for line as ``lit_colors`` does:
 
 with h_i = normalize(L_i + (0, 0, 1)), clamped to [0, 1], alpha the diffuse alpha, in
 eye coordinates. The lighting state reaches it as uniforms named after the fields of
-:mod:`softpipe.state` (:func:`lighting_uniforms`): ``lighting_<field>`` of Lighting,
+:mod:`softpipe.state` (``lighting_uniforms``): ``lighting_<field>`` of Lighting,
 ``material_<field>`` of Material and ``light_<field>[8]`` of the eight Lights.
 """
 

@@ -6,13 +6,15 @@ program's ``glsl``: the variant is chosen and validated once, by the one factory
 :class:`~softpipe.programs.Program` drawn on a GL device uses the same shaders; this
 module is only the shortcut to them.
 
-| Cg example | factory | variants |
-|---|---|---|
-| C7E1v/C7E2f_reflection | :func:`reflection_program` | environment, per_fragment, vertex_indices |
-| C7E3v/C7E4f_refraction | :func:`refraction_program` | formula |
-| C7E5v/C7E6f_dispersion | :func:`dispersion_program` | fresnel, per_fragment |
-| C8E1v_bumpWall/C8E2f_bumpSurf | :func:`bump_program` | normalize, specular |
-| (a textured surface) | :data:`DECAL` | |
+=============================  ==========================  =========================================
+Cg example                     factory                     variants
+=============================  ==========================  =========================================
+C7E1v/C7E2f_reflection         :func:`reflection_program`  environment, per_fragment, vertex_indices
+C7E3v/C7E4f_refraction         :func:`refraction_program`  formula
+C7E5v/C7E6f_dispersion         :func:`dispersion_program`  fresnel, per_fragment
+C8E1v_bumpWall/C8E2f_bumpSurf  :func:`bump_program`        normalize, specular
+(a textured surface)           :data:`DECAL`
+=============================  ==========================  =========================================
 """
 
 from __future__ import annotations

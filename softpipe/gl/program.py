@@ -1,11 +1,11 @@
 """How attributes and uniforms reach a GLSL program by name on the GL device.
 
 A :class:`~softpipe.programs.glsl.GLSLProgram` is a GLSL 330 core vertex and fragment
-shader (a :class:`softpipe.Program`'s ``glsl`` half). Its vertex shader reads the mesh
+shader (a :class:`softpipe.programs.Program`'s ``glsl`` half). Its vertex shader reads the mesh
 attributes under the names ``Mesh.attributes`` gives them (``position`` vec4, ``normal``
 vec3, ``texcoord`` vec2, ``color`` vec4); its uniforms are set by name from the built-in ones
 (``Context.builtin_uniforms``: modelView, projection, modelViewProj, normalMatrix,
-color; and the lighting state as :func:`softpipe.gl.fixed_function.lighting_uniforms`
+color; and the lighting state as ``softpipe.gl.fixed_function.lighting_uniforms``
 names it) and those given to ``draw``. A matrix is given as a math matrix (row i,
 column j), sent to GL column-major, or as a flat sequence already in column-major order
 (as ``Context.load_matrix`` reads one).

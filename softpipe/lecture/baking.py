@@ -5,7 +5,7 @@ section 2, "for static scenes with no specular and fixed lights, shade once").
 ``(2 s - 1, 2 t - 1, 0, 1)`` while the program computes everything else as usual, so
 pixel (i, j) of a ``size`` x ``size`` HDR framebuffer is the surface shaded at texel
 (i, j)'s centre. Read back bottom row first, that is a texture with row 0 at t = 0; draw it
-with :data:`softpipe.programs.decal.DECAL`. The texture coordinates must not overlap
+with :data:`softpipe.programs.DECAL`. The texture coordinates must not overlap
 (each texel shades one surface point); the baked result is right only while the light
 and the surface stay where they were (a view-dependent term, such as specular, is baked
 for the one eye position it was given).

@@ -40,7 +40,7 @@ def procedural_environment(ctx: Context) -> None:
     origin), coloured +X red, -X cyan, +Z green, -Z yellow. Each wall brightens from its
     left end to its right end as seen from the origin, so a mirrored face is visible; the
     sky is a dome of radius 40 from a pale horizon to a deep blue zenith, with a sun disk
-    toward :data:`SUN_DIRECTION`. Nothing is coplanar, so no pixel depends on a depth tie.
+    toward ``SUN_DIRECTION``. Nothing is coplanar, so no pixel depends on a depth tie.
 
     It clears colour and depth, enables the depth test and leaves the projection alone;
     it draws with the modelview it is given (the camera), pushing and popping it.

@@ -26,9 +26,9 @@ def render_cube_map(scene_callback: Callable[[Context], None], center, size: int
     """Render the scene around ``center`` into a cube map with softpipe itself.
 
     For each face f (GL order +X, -X, +Y, -Y, +Z, -Z) a fresh ``size`` x ``size``
-    :class:`Context` (``hdr`` as given) is cleared to transparent black (colour and
+    :class:`~softpipe.Context` (``hdr`` as given) is cleared to transparent black (colour and
     depth), gets ``DEPTH_TEST`` enabled, the projection ``perspective(90, 1, near, far)``
-    and the modelview ``look_at(center, center + forward_f, up_f)`` of :data:`FACE_AXES`,
+    and the modelview ``look_at(center, center + forward_f, up_f)`` of ``FACE_AXES``,
     and is passed to ``scene_callback(ctx)``, which draws the scene (it may clear again,
     change any state, push and pop the modelview; it should not reset the projection).
 
@@ -53,7 +53,7 @@ def render_cube_map(scene_callback: Callable[[Context], None], center, size: int
     hdr : bool
         Float colour buffers (unclamped values) instead of 8-bit ones.
     min_filter, mag_filter, seamless
-        Passed to :class:`CubeMap`.
+        Passed to :class:`~softpipe.textures.CubeMap`.
 
     Returns
     -------

@@ -33,7 +33,7 @@ FLOOR_HALF_SIZE = 1.6
 LIGHT_POSITION = (1.5, 3.0, 2.0, 1.0)
 EYE = (0.0, 2.2, 4.6)
 TILTED_MIRROR = ((1.0, 0.25, 0.7), (-1.4, 1.9, -0.7))
-"""(normal, point) of the tilted mirror: to the figure's right (the viewer's left),
+"""(normal, point) of the tilted mirror, to the figure's right (the viewer's left),
 turned toward it and leaning back; the figure stands wholly in front of it (a reflected
 point behind the mirror would show in it: the stencil clips to the mirror's outline on
 screen, not to its half-space)."""

@@ -150,7 +150,7 @@ def render_scene(ctx: sp.Context, light=LIGHT_POSITION, model: sp.Mesh | None = 
     ctx : Context
         Set up by :func:`set_up_view`.
     light : (4,) float
-        The light's position, world space (default :data:`LIGHT_POSITION`).
+        The light's position, world space (default ``LIGHT_POSITION``).
     model : Mesh, optional
         Replaces the jet.
     figure : callable(ctx), optional

@@ -36,7 +36,8 @@ them); big enough that the parallel resolve is started a few hundred times at mo
 
 
 class RasterDevice:
-    """softpipe's pipeline and its framebuffer of NumPy arrays (:mod:`.framebuffer`)."""
+    """softpipe's pipeline and its framebuffer of NumPy arrays
+    (:mod:`softpipe.pipeline.framebuffer`)."""
 
     can_trace = True
 

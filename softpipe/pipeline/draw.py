@@ -43,11 +43,11 @@ from .vertex import run_vertex_stage
 class DrawState:
     """The GL state one clear or draw reads, frozen when the call is issued.
 
-    ops : the per-fragment state (stencil, depth, blend, masks, scissor).
-    raster : viewport, depth range, culling, polygon offset.
-    bounds : (x0, y0, x1, y1), x1 and y1 exclusive: the pixels a draw may write, the
-        framebuffer cut by the viewport and (if enabled) the scissor box.
-    clear_bounds : the same without the viewport, which glClear ignores.
+    - ``ops``: the per-fragment state (stencil, depth, blend, masks, scissor).
+    - ``raster``: viewport, depth range, culling, polygon offset.
+    - ``bounds``: (x0, y0, x1, y1), x1 and y1 exclusive: the pixels a draw may write, the
+      framebuffer cut by the viewport and (if enabled) the scissor box.
+    - ``clear_bounds``: the same without the viewport, which glClear ignores.
     """
 
     ops: FragmentOps

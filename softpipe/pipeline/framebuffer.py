@@ -11,7 +11,7 @@ flip once, at the boundary, to give images with the top row first.
 
 With ``samples`` S > 1 (a multisample framebuffer) each buffer holds S values per pixel,
 on an axis after the pixel's: colour (H, W, S, 4), depth and stencil (H, W, S), so a
-pixel's samples lie together. :meth:`Framebuffer.resolved_color` is GL's resolve, the
+pixel's samples lie together. ``Framebuffer.resolved_color`` is GL's resolve, the
 average of a pixel's samples.
 
 Depth and stencil are allocated the first time something uses them (a clear or an
@@ -43,6 +43,9 @@ def physical_memory() -> int | None:
 
 
 class Framebuffer:
+    """The colour, depth and stencil buffers of one framebuffer as NumPy arrays, the
+    bottom row first (GL's window order)."""
+
     def __init__(self, width: int, height: int, hdr: bool = False, samples: int = 1):
         self.width, self.height, self.hdr, self.samples = width, height, hdr, samples
         self.color = np.zeros(self.buffer_shape(4), dtype=np.float32 if hdr else np.uint8)
@@ -106,7 +109,7 @@ class Framebuffer:
 
 def to_unorm8(values: np.ndarray) -> np.ndarray:
     """Floats as 8-bit unsigned-normalized values: clamped to [0, 1], times 255, rounded
-    half to even; NaN becomes 0 (as :func:`softpipe.pipeline.fragment_ops.to_unorm8`).
+    half to even; NaN becomes 0 (as ``softpipe.pipeline.fragment_ops.to_unorm8``).
     One copy of ``values`` is made and worked on in place: fmax and fmin clamp and take
     the number over a NaN, with no masks of NaNs and infinities (nan_to_num's)."""
     scaled = np.fmax(values, 0.0)

@@ -2,9 +2,9 @@
 
 Why generated: the fragment program must be compiled *into* the loop (a call through a
 function pointer measured 1.1-1.6x slower on a 2-core machine), and a disabled test must
-cost nothing. So :data:`LOOP_TEMPLATE` is filled in with the program's import and call,
+cost nothing. So ``LOOP_TEMPLATE`` is filled in with the program's import and call,
 the enabled features as module constants (``DEPTH_TEST = False``) and the fragment
-state read from ``ops`` by the indices of :data:`OPS_LAYOUT`, written to
+state read from ``ops`` by the indices of ``OPS_LAYOUT``, written to
 a file in the compile cache (:func:`softpipe.compile_cache.cache_dir`, named with the hash
 of all softpipe sources) and imported; Numba folds the constant
 branches away and caches the machine code (keyed the same way), so a second process
@@ -30,16 +30,16 @@ Running the tests before the program is GL's "early" fragment test order; it giv
 same result because softpipe's fragment programs cannot discard or write depth.
 
 A multisample framebuffer (``Context(samples=N)``) gets other row code,
-:data:`SAMPLE_ROWS`: the edge, stencil and depth tests per sample at the positions of
-:mod:`softpipe.pipeline.samples`, the program once per pixel at its centre, the write of
-every sample that passed. The one-sample rows, :data:`PIXEL_ROWS`, are unchanged by it.
+``SAMPLE_ROWS``: the edge, stencil and depth tests per sample at the positions of
+``softpipe.pipeline.samples``, the program once per pixel at its centre, the write of
+every sample that passed. The one-sample rows, ``PIXEL_ROWS``, are unchanged by it.
 
 Tracing (the pixel history, ``Context.trace_pixels``) is one more compile-time feature:
-its code (:data:`TRACE_BEFORE`, :data:`TRACE_AFTER`, ...) is inserted into the template
+its code (``TRACE_BEFORE``, ``TRACE_AFTER``, ...) is inserted into the template
 only for a traced loop; an untraced loop holds no trace code at all.
 
-:func:`rasterize` is the stage's entry point: it bins the triangles into tiles, packs
-the fragment state (:func:`pack_ops`) and calls the loop with its argument list.
+``rasterize`` is the stage's entry point: it bins the triangles into tiles, packs
+the fragment state (``pack_ops``) and calls the loop with its argument list.
 """
 
 from __future__ import annotations
@@ -80,8 +80,8 @@ OPS_LAYOUT = ("depth_func", "stencil_func", "stencil_ref", "stencil_value_mask",
               "blend_src_rgb", "blend_dst_rgb", "blend_src_alpha", "blend_dst_alpha",
               "color_mask_r", "color_mask_g", "color_mask_b", "color_mask_a")
 """The int64 ``ops`` array the loop reads, entry by entry: the :class:`FragmentOps` field
-of that name (``color_mask_r`` is ``color_mask[0]``). :func:`pack_ops` packs it, and
-:data:`LOOP_TEMPLATE`, written with these names as GL would (``stencil_func``), reads each
+of that name (``color_mask_r`` is ``color_mask[0]``). ``pack_ops`` packs it, and
+``LOOP_TEMPLATE``, written with these names as GL would (``stencil_func``), reads each
 as ``ops[i]`` at its index in this list: :func:`loop_source` puts in the indices. Not as
 locals unpacked once: the parallel loop then keeps 16 more values live, which measured 8 %
 slower on the lecture's per-fragment reflection at 1024x768 (loads from ``ops`` stay in
@@ -131,7 +131,7 @@ def loop_features(ops: FragmentOps, hdr: bool, samples: int = 1,
 
 
 def pack_ops(ops: FragmentOps) -> np.ndarray:
-    """The ``ops`` array of :data:`OPS_LAYOUT` from the fragment state."""
+    """The ``ops`` array of ``OPS_LAYOUT`` from the fragment state."""
     def value(name: str) -> int:
         if name.startswith("color_mask_"):
             return ops.color_mask["rgba".index(name[-1])]
@@ -194,8 +194,8 @@ def rasterize(tiles_x, tile_size, tiles, tile_start, tile_tris, corners, edges, 
             s0, s1, s2 = a0 * STEP, a1 * STEP, a2 * STEP
             {rows}
 """
-"""The fragment loop, to the rows of one triangle in one tile (:data:`PIXEL_ROWS`, or
-:data:`SAMPLE_ROWS` for a multisample framebuffer). Each ``{name}`` alone on a line is
+"""The fragment loop, to the rows of one triangle in one tile (``PIXEL_ROWS``, or
+``SAMPLE_ROWS`` for a multisample framebuffer). Each ``{name}`` alone on a line is
 filled by :func:`fill` with code indented to the placeholder's column (an empty piece
 removes the line); the others are filled by ``str.format``."""
 
@@ -426,7 +426,7 @@ if failure[tile, 0] >= 0:         # the program raised in this tile: the draw is
 which catches what it raises (Numba cannot let an exception leave a parallel loop). The
 first failing fragment of a tile records its triangle, pixel and the program's varying
 and derivative arguments in ``failure[tile]`` and ``failure_values[tile]``, and the tile
-stops; :func:`rasterize` then undoes the draw and calls the program again with those
+stops; ``rasterize`` then undoes the draw and calls the program again with those
 arguments, from Python, for its own exception and message."""
 
 TRACE_PARAMETERS = ", trace_slot, trace_count, trace_log"
@@ -512,7 +512,7 @@ def fragment_loop(program: FragmentProgram, features: LoopFeatures, trace: bool 
     reuses it, a changed global or helper compiles anew).
 
     With ``trace`` it takes three more arguments, ``trace_slot, trace_count, trace_log``,
-    and records the fragments of the traced pixels (:data:`TRACE_AFTER`)."""
+    and records the fragments of the traced pixels (``TRACE_AFTER``)."""
     dependencies = program.dependency_hash()
     key = (program.module, program.name, dependencies, program.checked, features, trace)
     loop = _LOADED.get(key)

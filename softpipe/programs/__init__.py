@@ -1,12 +1,14 @@
 """Vertex and fragment programs: the fixed-function pair and the Cg ports of the lecture
 (The Cg Tutorial, chapters 7 and 8), findable by their Cg example names.
 
-| Cg example | softpipe | variants |
-|---|---|---|
-| C7E1v_reflection, C7E2f_reflection | :mod:`.reflection` | :func:`reflection_program` |
-| C7E3v_refraction, C7E4f_refraction | :mod:`.refraction` | :func:`refraction_program` |
-| C7E5v_dispersion, C7E6f_dispersion | :mod:`.dispersion` | :func:`dispersion_program` |
-| C8E1v_bumpWall, C8E2f_bumpSurf | :mod:`.bump` | :func:`bump_program` |
+==================================  ===================  ============================
+Cg example                          softpipe             variants
+==================================  ===================  ============================
+C7E1v_reflection, C7E2f_reflection  :mod:`.reflection`   :func:`reflection_program`
+C7E3v_refraction, C7E4f_refraction  :mod:`.refraction`   :func:`refraction_program`
+C7E5v_dispersion, C7E6f_dispersion  :mod:`.dispersion`   :func:`dispersion_program`
+C8E1v_bumpWall, C8E2f_bumpSurf      :mod:`.bump`         :func:`bump_program`
+==================================  ===================  ============================
 """
 
 from .bump import C8E1v_bumpWall, C8E2f_bumpSurf, bump_program

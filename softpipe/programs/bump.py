@@ -10,7 +10,8 @@
 The wall is flat, so object space is its tangent space (u = +x, v = +y, n = +z:
 :func:`softpipe.shapes.wall`) and the normal map's normals need no transform. As in Cg
 the scalar dot(normal, light) fills all four components (alpha too); negative values
-are clamped to 0 by the unorm8 framebuffer. :func:`bump_program` makes the variants:
+are clamped to 0 by the unorm8 framebuffer. :func:`~softpipe.programs.bump_program` makes
+the variants:
 
 - ``normalize``: "cube", the normalization cube map (C8E2f;
   :func:`softpipe.textures.normalization_cube_map`), or "exact" (normalize per fragment;
@@ -20,7 +21,7 @@ are clamped to 0 by the unorm8 framebuffer. :func:`bump_program` makes the varia
   vector h = normalize(normalize(L) + normalize(E)) per vertex from the uniform
   ``eyePosition`` (object space), normalized again per fragment like L.
 
-Normal maps come from :mod:`softpipe.textures.normal_maps`; a static diffuse result can
+Normal maps come from ``softpipe.textures.normal_maps``; a static diffuse result can
 be baked once with :func:`softpipe.lecture.bake`.
 """
 
@@ -133,7 +134,7 @@ def C8E1v_bumpWall(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str, 
         with ``specular`` also ``eyePosition`` (3,), ``ambient``, ``diffuseColor`` (3,),
         ``specularColor`` (3,), ``shininess`` >= 0.
     specular : bool
-        The variant (module docstring); :func:`bump_program` binds it.
+        The variant (module docstring); :func:`~softpipe.programs.bump_program` binds it.
 
     Returns
     -------

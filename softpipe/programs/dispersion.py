@@ -1,5 +1,5 @@
 """The Fresnel effect and chromatic dispersion, the lecture's section 3c and Cg examples
-C7E5v/C7E6f.
+C7E5v/C7E6f::
 
     C7E5v_dispersion:  R = reflect(I, N);  I = normalize(I);
                        TRed, TGreen, TBlue = refract(I, N, etaRatio.x / .y / .z);
@@ -12,10 +12,11 @@ C7E5v/C7E6f.
                        color = lerp(refractedColor, reflectedColor, reflectionFactor)
 
 Cg binds the same cube map to four samplers (environmentMap0..3, a profile limit); here
-one texture ``environmentMap`` serves the four lookups. :func:`dispersion_program` picks
-the Fresnel factor: "empirical" (Cg's, unclamped, interpolated as it is), "clamped" (the
-slide's max(0, min(1, ...))) or "exact" (the Fresnel equations for unpolarized light
-with etaRatio.y, the reference); and with ``per_fragment`` the whole computation runs per
+one texture ``environmentMap`` serves the four lookups.
+:func:`~softpipe.programs.dispersion_program` picks the Fresnel factor: "empirical" (Cg's,
+unclamped, interpolated as it is), "clamped" (the slide's max(0, min(1, ...))) or
+"exact" (the Fresnel equations for unpolarized light with etaRatio.y, the reference);
+and with ``per_fragment`` the whole computation runs per
 fragment from the interpolated I and N (empirical factor, unclamped as Cg's).
 
 Physically ordered ratios n_air / n_glass have red's largest (blue bends more: normal
@@ -102,7 +103,7 @@ def C7E5v_dispersion(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str
         (3,), ``etaRatio`` (3,) > 0, ``fresnelBias``, ``fresnelScale``,
         ``fresnelPower`` >= 0.
     fresnel, per_fragment
-        The variant (module docstring); :func:`dispersion_program` binds them.
+        The variant (module docstring); :func:`~softpipe.programs.dispersion_program` binds them.
 
     Returns
     -------

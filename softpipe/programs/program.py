@@ -121,7 +121,7 @@ class FragmentProgram:
 
     def dependency_hash(self) -> str:
         """Changes when the program's code, or a global, helper or constant it reads,
-        changes (:func:`softpipe.programs.dependencies.dependency_hash`); taken at each
+        changes (``softpipe.programs.dependencies.dependency_hash``); taken at each
         draw, it keys the compiled loops."""
         return dependency_hash(self.function)
 
@@ -160,7 +160,7 @@ def fragment_program(varyings: Mapping[str, int] | None = None,
     ----------
     varyings : mapping of str to int, optional
         Varying name -> number of float64 components (1..16, at most
-        :data:`MAX_VARYING_COMPONENTS` in all); each arrives as a tuple.
+        :data:`~softpipe.programs.program.MAX_VARYING_COMPONENTS` in all); each arrives as a tuple.
     uniforms : tuple of str, or mapping of str to tuple of int
         Uniform names, or names -> required shapes (``()`` a scalar).
     textures : tuple of str

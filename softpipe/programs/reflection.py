@@ -1,10 +1,10 @@
-"""Environment-mapped reflection, the lecture's section 1 and Cg examples C7E1v/C7E2f.
+"""Environment-mapped reflection, the lecture's section 1 and Cg examples C7E1v/C7E2f::
 
     C7E1v_reflection:  R = reflect(I, N),  I = positionW - eyePositionW (not normalized)
     C7E2f_reflection:  color = lerp(tex2D(decalMap, texCoord), texCUBE(environmentMap, R),
                                     reflectivity)
 
-:func:`reflection_program` makes the variants, all from these pieces:
+:func:`~softpipe.programs.reflection_program` makes the variants, all from these pieces:
 
 - ``environment``: "cube" (texCUBE, slide 1b), "latlong" (Blinn & Newell, slide 1a) or
   "spheremap" (slide 1c; R is taken into the sphere map's basis (h, u, f), so the map is
@@ -140,7 +140,7 @@ def C7E1v_reflection(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str
         ``modelViewProj`` (4, 4) (built in), ``modelToWorld`` (4, 4), ``eyePositionW``
         (3,), ``reflectivity``; for a sphere map ``sphereMapBasis`` (3, 3).
     environment, per_fragment, vertex_indices
-        The variant (module docstring); :func:`reflection_program` binds them.
+        The variant (module docstring); :func:`~softpipe.programs.reflection_program` binds them.
 
     Returns
     -------

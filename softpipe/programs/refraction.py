@@ -1,11 +1,11 @@
-"""Refraction, the lecture's section 3b and Cg examples C7E3v/C7E4f.
+"""Refraction, the lecture's section 3b and Cg examples C7E3v/C7E4f::
 
     C7E3v_refraction:  I = normalize(positionW - eyePositionW);  T = refract(I, N, etaRatio)
     C7E4f_refraction:  color = lerp(tex2D(decalMap, texCoord), texCUBE(environmentMap, T),
                                     transmittance)
 
 Only the first interface is modelled (the ray enters the object and looks up the
-environment), as in Cg. :func:`refraction_program` picks the formula for T:
+environment), as in Cg. :func:`~softpipe.programs.refraction_program` picks the formula for T:
 
 - "cg": Cg's ``refract``, ``T * (cosT2 > 0)`` (:func:`softpipe.cg.refract`);
 - "slide": the slide's ``t = r i + (w - k) n``, ``w = -(i.n) r``,
@@ -61,7 +61,7 @@ def C7E3v_refraction(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str
         (3,), ``transmittance``, and ``etaRatio`` (> 0) or, for "small_angle",
         ``smallAngleC``.
     formula : "cg", "slide" or "small_angle"
-        T's formula (module docstring); :func:`refraction_program` binds it.
+        T's formula (module docstring); :func:`~softpipe.programs.refraction_program` binds it.
 
     Returns
     -------

@@ -8,5 +8,5 @@ scored against ground truths that are independent of the rasterizer (docs/report
 - :mod:`.runner`: one technique, every variant timed and scored;
 - :mod:`.output`: Markdown, CSV, JSON, plots (matplotlib, optional), progress bar;
 - :mod:`.notebook`: one technique run small and shown as its table in a notebook;
-- :mod:`.__main__`: the command line.
+- ``__main__``: the command line.
 """

@@ -57,7 +57,7 @@ def psnr(rmse: float) -> float:
 
 
 def iou(mask: np.ndarray, reference_mask: np.ndarray) -> float:
-    """Intersection over union |A & B| / |A | B| of two boolean masks (1 if both empty)."""
+    """Intersection over union ``|A & B| / |A | B|`` of two boolean masks (1 if both empty)."""
     a, b = np.asarray(mask, dtype=bool), np.asarray(reference_mask, dtype=bool)
     if a.shape != b.shape:
         raise ValueError(f"mask, reference_mask: shapes differ, {a.shape} and {b.shape}")

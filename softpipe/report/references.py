@@ -217,7 +217,7 @@ def dispersion_shade(etas: tuple[float, float, float], eta_fresnel: float) -> Sh
 
 def sphere_image(camera: Camera, shade: Shade, center=(0.0, 0.0, 0.0), radius: float = 1.0,
                  samples: int = DEFAULT_SAMPLES, dtype=np.float64) -> np.ndarray:
-    """The sphere |p - c| = r on an empty (0, 0, 0, 0) background: (H, W, 4) top row
+    """The sphere ``|p - c| = r`` on an empty (0, 0, 0, 0) background: (H, W, 4) top row
     first, RGB the mean of ``shade`` over the rays that hit (0 for those that miss),
     alpha the share of rays that hit. Nearer root of ``|o + t d - c|^2 = r^2``, exact
     normal ``(p - c) / r``. ``dtype`` float32 repeats the geometry in single precision

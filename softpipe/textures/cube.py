@@ -77,7 +77,7 @@ class CubeMap(Sampled):
 
     def sample(self, directions: ArrayLike, lod: ArrayLike | None = None) -> np.ndarray:
         """GLSL ``textureLod(samplerCube, r, lod)`` for many directions, by the same Numba
-        code as :func:`softpipe.textures.sampling.texture_cube_lod`.
+        code as :func:`softpipe.textures.texture_cube_lod`.
 
         Parameters
         ----------

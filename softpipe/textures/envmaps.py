@@ -8,20 +8,21 @@ The lecture (section 1, "Környezet leképezés") names three maps:
   :func:`softpipe.lecture.render_cube_map` renders the six faces with the pipeline
   (it draws, so it sits above the Context), with 90-degree frusta oriented by the GL
   face table (GL 4.6 section 8.13, table 8.19 "Selection of cube map images"), whose
-  cameras are :data:`FACE_AXES` here;
+  cameras are ``FACE_AXES`` here;
 - the **lat-long** map of Blinn and Newell (1a, "szélességi-hosszúsági leképezés"):
-  :func:`cube_to_latlong` and :func:`latlong_to_cube`;
+  :func:`~.cube_to_latlong` and :func:`~.latlong_to_cube`;
 - the **sphere map** (1c, "gömbtérkép"): "for synthetic scenes made by ray tracing or by
-  projecting the cube map images onto the sphere" - :func:`sphere_map_by_ray_tracing`
-  and :func:`cube_to_sphere_map` (and back, :func:`sphere_map_to_cube`), with the
+  projecting the cube map images onto the sphere" - :func:`~.sphere_map_by_ray_tracing`
+  and :func:`~.cube_to_sphere_map` (and back, :func:`~.sphere_map_to_cube`), with the
   GL_SPHERE_MAP texgen of GL 2.1 section 2.11.4.
 
 The lecture's bump program (section 2, C8E2f_bumpSurf) reads a **normalization cube map**:
-:func:`normalization_cube_map`.
+:func:`~.normalization_cube_map`.
 
-Every map here is a texture object: cube maps are :class:`CubeMap`, lat-long and sphere
-maps :class:`Texture2D` (row 0 is t = 0). Each texel is computed at its centre's
-direction; all per-texel work is vectorized NumPy (or the texture core's Numba code).
+Every map here is a texture object: cube maps are :class:`~softpipe.textures.CubeMap`,
+lat-long and sphere maps :class:`~softpipe.textures.Texture2D` (row 0 is t = 0). Each
+texel is computed at its centre's direction; all per-texel work is vectorized NumPy (or
+the texture core's Numba code).
 """
 
 from __future__ import annotations
@@ -321,7 +322,7 @@ def sphere_map_to_cube(sphere: Texture2D, size: int) -> CubeMap:
     Parameters
     ----------
     sphere : Texture2D
-        A sphere map, row 0 at t = 0 (as :func:`cube_to_sphere_map` makes it).
+        A sphere map, row 0 at t = 0 (as :func:`~.cube_to_sphere_map` makes it).
     size : int
         The cube's faces' side in texels.
 

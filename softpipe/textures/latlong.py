@@ -20,7 +20,7 @@ from .sampling import sample_face, unit_direction
 @njit(cache=True, error_model="numpy")
 def latlong_coords(rx, ry, rz):
     """``(u, v)`` of direction r (module docstring). The arccos argument is clamped to
-    [-1, 1]; r is normalized first (:func:`~softpipe.textures.sampling.unit_direction`:
+    [-1, 1]; r is normalized first (``unit_direction``:
     1e-30 and 1e30 components work); the zero vector (and a NaN direction) is treated
     as +Z, as cube maps do: (u, v) = (0, 1)."""
     x, y, z = unit_direction(rx, ry, rz)

@@ -345,7 +345,7 @@ def cube_face(rx, ry, rz):
 
 @njit(cache=True, error_model="numpy")
 def cube_direction(face, s, t):
-    """The inverse of :func:`cube_face`: the direction (on the cube |r|_inf = 1) that
+    """The inverse of :func:`cube_face`: the direction (on the cube ``|r|_inf = 1``) that
     face ``face`` (0..5: +X, -X, +Y, -Y, +Z, -Z) shows at (s, t)."""
     sc = 2.0 * s - 1.0
     tc = 2.0 * t - 1.0

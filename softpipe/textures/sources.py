@@ -10,7 +10,7 @@ Row conventions (see ``docs/envmaps.md``). Image files are read top row first.
   cube's centre. This is also how :func:`softpipe.lecture.render_cube_map`'s
   faces come out when saved row 0 first.
 - Lat-long maps (:func:`load_latlong`): the top row is row 0 (v = 0), the same layout
-  :func:`~softpipe.textures.envmaps.cube_to_latlong` writes, so saving and loading
+  :func:`~softpipe.textures.cube_to_latlong` writes, so saving and loading
   round-trips.
 - Decals (:func:`load_decal`): flipped by default, so the picture's bottom row is t = 0
   and it shows upright on a quad whose texcoord (0, 0) is its lower-left corner (the
@@ -237,7 +237,7 @@ def cross_layout(width: int, height: int, name: str = "cross") -> tuple[str, int
 
 def load_cross(path: str | PathLike, **cube_options) -> CubeMap:
     """A cube map from one horizontal (4:3) or vertical (3:4) cross image, laid out as
-    :data:`CROSS_CELLS` says.
+    ``CROSS_CELLS`` says.
 
     Parameters
     ----------
@@ -288,7 +288,7 @@ def cube_to_cross(cube: CubeMap, layout: str = "horizontal") -> np.ndarray:
 
 def load_latlong(path: str | PathLike, **filters) -> Texture2D:
     """A lat-long map from one image file: its top row is row 0 (v = 0, the pole
-    r = (0, 0, -1)), as :func:`~softpipe.textures.envmaps.cube_to_latlong` lays it out;
+    r = (0, 0, -1)), as :func:`~softpipe.textures.cube_to_latlong` lays it out;
     REPEAT in u, CLAMP_TO_EDGE in v.
 
     Parameters

@@ -167,7 +167,7 @@ class Sampled:
 
     def sampler(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The tuple a fragment program receives for this texture: views of the one store
-        (no copy), as :mod:`softpipe.textures.sampling` describes.
+        (no copy), as ``softpipe.textures.sampling`` describes.
 
         Returns
         -------

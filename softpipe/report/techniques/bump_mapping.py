@@ -41,7 +41,7 @@ def bump_slopes(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def bump_reference(size, samples: int = ref.DEFAULT_SAMPLES) -> Image:
-    """The wall z = 0, |x|, |y| <= 1, lit as C8E2f: ``clamp(n . L, 0, 1)`` with the exact
+    """The wall z = 0, ``|x|, |y| <= 1``, lit as C8E2f: ``clamp(n . L, 0, 1)`` with the exact
     normal ``normalize(-dh/dx, -dh/dy, 1)`` and ``L = normalize(light - p)`` per ray."""
     points, hit = ref.plane_hits(bump_camera(size), samples, (0, 0, 0), (0, 0, 1))
     hit &= (np.abs(points[..., 0]) <= 1.0) & (np.abs(points[..., 1]) <= 1.0)

@@ -35,12 +35,12 @@ class Variant:
 class Setup:
     """What a technique scores its variants against.
 
-    reference : one image per frame, (H, W, 4) float, top row first
-    mask : (H, W) bool, the pixels that count
-    variants : the rows, in table order
-    shadow_masks : for a shadow technique, a function of a frame's image (and its frame
-        index) giving the shadowed pixels, and the reference's: scored by IoU
-    check : the reference against a second independent computation, if one is run
+    - ``reference``: one image per frame, (H, W, 4) float, top row first
+    - ``mask``: (H, W) bool, the pixels that count
+    - ``variants``: the rows, in table order
+    - ``shadow_masks``: for a shadow technique, a function of a frame's image (and its
+      frame index) giving the shadowed pixels, and the reference's: scored by IoU
+    - ``check``: the reference against a second independent computation, if one is run
     """
 
     reference: list[Image]

@@ -42,7 +42,7 @@ def _plane_in_bounds(points: np.ndarray) -> np.ndarray:
 
 
 def plane_reference(size, samples: int = ref.DEFAULT_SAMPLES) -> Image:
-    """The receding plane y = -1 (|x| <= 20, -40 <= z <= -0.5), its texture's signal
+    """The receding plane y = -1 (``|x| <= 20``, -40 <= z <= -0.5), its texture's signal
     averaged exactly over each sub-pixel's footprint (:func:`~.references.box_filtered_waves`)."""
     camera = plane_camera(size)
     points, uv, e_x, e_y, hit = ref.plane_footprints(camera, samples, (0, -1, 0), (0, 1, 0),
