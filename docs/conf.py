@@ -1,4 +1,4 @@
-"""Sphinx configuration of softpipe's documentation site (docs/README-site.md says how it is
+"""Sphinx configuration of softpipe's documentation site (docs/site.md says how it is
 built): the Markdown guides through MyST, the notebooks through myst-nb (executed during
 the build, a failing cell fails it), the API reference through autodoc.
 

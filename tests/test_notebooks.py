@@ -1,35 +1,16 @@
-"""The lecture notebooks (examples/notebooks/) run top to bottom; a cell that raises fails.
+"""The lecture notebooks (examples/notebooks/): one per chapter, committed without outputs.
 
-They execute with nbclient and the python3 kernel of ipykernel (the ``dev`` extra).
-Where those are missing the tests are skipped, unless the environment variable CI is
-set: there they fail, so CI cannot pass without running the notebooks.
+They are run top to bottom by building the documentation site (myst-nb executes each
+one, and a cell that raises fails the build): tests/test_docs_site.py.
 """
 
 from __future__ import annotations
 
-import importlib
-import os
+import json
 from pathlib import Path
-
-import pytest
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "examples" / "notebooks")
                    .glob("[0-9][0-9]_*.ipynb"))
-NEEDED = ("nbclient", "nbformat", "ipykernel")
-
-
-def _require() -> None:
-    missing = []
-    for name in NEEDED:
-        try:
-            importlib.import_module(name)
-        except ImportError:
-            missing.append(name)
-    if missing:
-        message = f"{', '.join(missing)} not installed (pip install -e '.[dev]')"
-        if os.environ.get("CI"):
-            pytest.fail(f"CI is set, so the notebooks must run: {message}")
-        pytest.skip(message)
 
 
 def test_all_five_chapters_have_a_notebook():
@@ -37,7 +18,6 @@ def test_all_five_chapters_have_a_notebook():
 
 
 def test_notebooks_are_committed_without_outputs():
-    import json
     for path in NOTEBOOKS:
         cells = json.loads(path.read_text())["cells"]
         stale = [i for i, cell in enumerate(cells)
@@ -45,13 +25,6 @@ def test_notebooks_are_committed_without_outputs():
         assert not stale, f"{path.name}: cells {stale} keep outputs (clear them)"
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda path: path.stem)
-def test_notebook_runs(path):
-    _require()
-    import nbformat
-    from nbclient import NotebookClient
-
-    notebook = nbformat.read(path, as_version=4)
-    NotebookClient(notebook, timeout=600, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+def test_the_docs_site_renders_every_notebook():
+    site_notebooks = Path(__file__).resolve().parent.parent / "docs" / "examples" / "notebooks"
+    assert site_notebooks.resolve() == NOTEBOOKS[0].parent
