@@ -7,13 +7,9 @@ the build, a failing cell fails it), the API reference through autodoc.
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
+from sphinx.ext.napoleon import _process_docstring
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))            # document this checkout, not an installed softpipe
-
-import softpipe  # noqa: E402
+import softpipe  # the installed one (pip install -e ".[docs]"), which the notebooks run too
 
 project = "softpipe"
 author = "softpipe developers"
@@ -60,3 +56,18 @@ napoleon_use_param = False
 napoleon_use_rtype = False
 napoleon_use_ivar = True
 autodoc_default_options = {"members": True, "show-inheritance": True}
+
+
+def _numpydoc_sections(app, what, name, obj, options, lines) -> None:
+    """napoleon for docstrings with sections only: it reads the first line of an
+    attribute's or property's docstring as "type: description", and softpipe's are prose
+    ("What draws: softpipe's pipeline or the GL one")."""
+    if what not in ("attribute", "property", "data"):
+        _process_docstring(app, what, name, obj, options, lines)
+
+
+def setup(app) -> None:
+    for listener in list(app.events.listeners["autodoc-process-docstring"]):
+        if listener.handler is _process_docstring:
+            app.disconnect(listener.id)
+    app.connect("autodoc-process-docstring", _numpydoc_sections)

@@ -72,7 +72,7 @@ class Context:
     Parameters
     ----------
     width, height : int
-        The framebuffer's size in pixels, 1 to :data:`MAX_VIEWPORT`.
+        The framebuffer's size in pixels, 1 to :data:`~softpipe.context.MAX_VIEWPORT`.
     hdr : bool
         A float32 colour buffer with unclamped fragment colours (a floating-point
         colour buffer); the default is GL_RGBA8.
@@ -87,6 +87,8 @@ class Context:
         the default) or :class:`softpipe.gl.GLDevice` (a real OpenGL). Every state call
         is the Context's own either way; only clears, draws and reads go to the device.
 
+    Notes
+    -----
     The viewport and the scissor box start as the whole framebuffer, as GL's do for a
     new context.
     """
@@ -497,6 +499,8 @@ class Context:
         label : str, optional
             The draw's name in a pixel history.
 
+        Notes
+        -----
         The device runs it: softpipe's pipeline (:func:`softpipe.pipeline.draw.run_draw`)
         or the GL device. Everything is checked before anything is drawn.
         """

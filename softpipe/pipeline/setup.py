@@ -104,6 +104,8 @@ def setup_triangles(vertices: np.ndarray, triangles: np.ndarray, state: DrawStat
         Where a pixel's samples lie, in 1/256 pixel (:func:`softpipe.pipeline.samples.
         sample_offsets`); the default is one sample at the centre.
 
+    Notes
+    -----
     Window coordinates, depth and 1/w are computed once per vertex; per-triangle arrays
     are built only for the triangles that survive culling and have a sample inside
     their box. The

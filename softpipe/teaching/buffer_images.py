@@ -29,7 +29,7 @@ STENCIL_PALETTE = _palette()
 
 
 def stencil_image(stencil: np.ndarray) -> np.ndarray:
-    """Stencil values as colours, through :data:`STENCIL_PALETTE`.
+    """Stencil values as colours, through ``STENCIL_PALETTE``.
 
     Parameters
     ----------
@@ -58,7 +58,7 @@ def depth_image(depth: np.ndarray, window: tuple[float, float] | None = None) ->
     depth : (H, W) float
         As ``Context.read_depth`` returns it.
     window : (float, float), optional
-        The depths shown black and white (:func:`depth_window` of several buffers to
+        The depths shown black and white (``depth_window`` of several buffers to
         share one scale).
 
     Returns
@@ -84,7 +84,7 @@ def snapshot_strip(steps: Sequence[Step], buffers: Sequence[str] = BUFFERS,
                    gap: int = 4) -> np.ndarray:
     """One image of the steps that have snapshots: a column per step, a row per buffer in
     ``buffers``, ``gap`` white pixels between them. Depth shares one grey scale
-    (:func:`depth_window`).
+    (``depth_window``).
 
     Parameters
     ----------

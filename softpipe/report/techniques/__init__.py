@@ -1,6 +1,6 @@
 """The report's techniques, one module per chapter of the lecture: for each technique a
 fixed reference scene, its ground truth and the variants drawn by softpipe.
-:data:`TECHNIQUES` names them in the lecture's order (what ``--list`` prints and a full
+``TECHNIQUES`` names them in the lecture's order (what ``--list`` prints and a full
 run measures).
 
 A technique's ``make(size)`` builds everything that is not per frame (meshes, textures,
