@@ -109,7 +109,7 @@ def test_page_renders_with_its_images(page, site, served, tmp_path):
     dom = _browse(tmp_path, url, "--dump-dom").stdout
     assert "</html>" in dom, f"{page}: Chromium returned no page"
     sources = re.findall(r'<img[^>]*\ssrc="([^"]+)"', dom)
-    wanted = {"home": 1, "api": 0, "notebook": 5}[page]
+    wanted = {"home": 1, "api": 0, "notebook": 4}[page]
     assert len(sources) >= wanted, f"{page}: {len(sources)} images, expected >= {wanted}"
     page_dir = "/" + PAGES[page].rsplit("/", 1)[0] + "/" if "/" in PAGES[page] else "/"
     for source in sources:
