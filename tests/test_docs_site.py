@@ -61,6 +61,7 @@ def site(tmp_path_factory) -> Path:
             missing.append(name)
     if missing:
         _skip_or_fail(f"{', '.join(missing)} not installed (pip install -e '.[docs]')")
+    _chromium()                                  # before the build, which takes minutes
     out = tmp_path_factory.mktemp("site")
     build = subprocess.run(
         [sys.executable, "-m", "sphinx", "-W", "-n", "--keep-going", "-q", "-b", "html",
