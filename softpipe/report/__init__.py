@@ -6,8 +6,8 @@ scored against ground truths that are independent of the rasterizer (docs/report
 - :mod:`.measure`: timing (median of >= 5 runs after a warm-up, compile time apart);
 - :mod:`.metrics`: RMSE, PSNR, max error, share of pixels off by > 1/255, IoU, Pareto;
 - :mod:`.runner`: one technique, every variant timed and scored;
-- :mod:`.output`: Markdown, CSV, JSON, plots (matplotlib, optional), progress bar;
+- :mod:`.output`: Markdown, CSV, JSON, plots (matplotlib, optional);
 - :mod:`.notebook`: one technique run small and shown as its table in a notebook;
 - :mod:`.table`: the result a notebook gets back, printing as Markdown, shown as HTML;
-- :mod:`.__main__`: the command line.
+- ``__main__``: the command line.
 """
