@@ -29,7 +29,7 @@ nitpicky = True
 nitpick_ignore_regex = [
     (r"py:.*", r"(numpy|np|numba|trimesh|moderngl|imageio|PIL|IPython)(\..*)?"),
     (r"py:.*", r"(NDArray|ArrayLike|DTypeLike)"),
-    (r"py:class", r"(collections\.abc|os|pathlib|typing|types|enum)\..*"),   # the stdlib's
+    (r"py:class", r"(argparse|collections\.abc|os|pathlib|typing|types|enum)\..*|Path"),  # stdlib
     # numpydoc's attribute types are prose: shapes "(N, 3)", ranges "0..255", dtypes named
     # bare ("float32"), "4 floats"; napoleon hands them to Sphinx as class names. No class
     # name has a space, and softpipe's classes are CamelCase: a bare lowercase word is prose.

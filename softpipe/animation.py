@@ -43,9 +43,9 @@ class AnimationWriter:
     (or use it as a context manager; an error in the block closes the file unfinished).
     Every frame shows for ``duration_ms``; ``loop`` 0 repeats forever.
 
-    A format is :meth:`_encode` (a frame's bytes in the file's terms), :meth:`_start`
-    (the header, from the first frame's size) and :meth:`_write` (one frame shown
-    ``count`` times as long), then :meth:`_finish` (the trailer); the frame's delay in
+    A format is ``_encode`` (a frame's bytes in the file's terms), ``_start``
+    (the header, from the first frame's size) and ``_write`` (one frame shown
+    ``count`` times as long), then ``_finish`` (the trailer); the frame's delay in
     the format's unit is ``_delay`` and the longest it holds ``_LONGEST``."""
 
     _UNIT_MS = 1
