@@ -25,11 +25,11 @@ from .compile_cache import install_keyed_cache  # noqa: E402
 
 install_keyed_cache()               # before any cached Numba function is compiled
 
+from ._version import __version__ as __version__  # noqa: E402  (re-exported)
 from .constants import *  # noqa: E402,F401,F403  (GL enumerants)
 from .context import Context  # noqa: E402
 from .mesh import Mesh, as_mesh  # noqa: E402
 from .programs import FragmentProgram, Program, VertexOutput, fragment_program  # noqa: E402
 
-__version__ = "0.1.0"
 __all__ = ["Context", "FragmentProgram", "Mesh", "Program", "VertexOutput", "as_mesh",
            "fragment_program"]

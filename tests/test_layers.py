@@ -12,7 +12,7 @@ import softpipe
 LAYERS = (
     ("base", ("softpipe.constants", "softpipe.validation", "softpipe.transforms",
               "softpipe.mesh", "softpipe.shapes", "softpipe.state", "softpipe.compile_cache",
-              "softpipe.errors", "softpipe.fork_safety",
+              "softpipe.errors", "softpipe.fork_safety", "softpipe._version",
               "softpipe.cg")),
     ("textures", ("softpipe.textures",)),
     ("programs", ("softpipe.programs",)),
