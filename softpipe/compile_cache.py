@@ -180,13 +180,14 @@ def install_keyed_cache() -> None:
     checked there (:class:`VerifiedCacheFile`, the same for other folders)."""
     from numba.core import caching
 
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl      # numba < 0.61
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # type: ignore[attr-defined]  # numba < 0.61
     if any(getattr(cls, "softpipe", False) for cls in impl._locator_classes):
         return
-    caching.IndexDataCacheFile = _verified_cache_file(caching.IndexDataCacheFile)
-    mixin, base = caching._SourceFileBackedLocatorMixin, caching._CacheLocator
+    # replacing Numba's class by a subclass is the point: mypy refuses any such assignment
+    caching.IndexDataCacheFile = _verified_cache_file(  # type: ignore[misc, assignment]
+        caching.IndexDataCacheFile)
 
-    class SoftpipeCacheLocator(mixin, base):
+    class SoftpipeCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
         softpipe = True
 
         def __init__(self, py_func, py_file):

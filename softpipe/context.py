@@ -32,7 +32,7 @@ import numpy as np
 from . import constants as gl
 from . import transforms
 from .mesh import as_mesh
-from .pipeline.device import RasterDevice
+from .pipeline.device import Device, RasterDevice
 from .pipeline.draw import DrawState, draw_state
 from .pipeline.framebuffer import framebuffer_bytes, physical_memory
 from .pipeline.samples import SAMPLE_COUNTS
@@ -96,7 +96,7 @@ class Context:
     state (what a step-through may rely on to skip copying unchanged buffers)."""
 
     def __init__(self, width: int, height: int, *, hdr: bool = False, samples: int = 1,
-                 device: Callable[..., object] | None = None):
+                 device: Callable[..., Device] | None = None):
         width = integer("width", width, 1)
         height = integer("height", height, 1)
         if width > MAX_VIEWPORT or height > MAX_VIEWPORT:
@@ -122,7 +122,7 @@ class Context:
         self.ops = FragmentOps(scissor=(0, 0, width, height))
         self.raster = Rasterization(viewport=(0, 0, width, height))
         self.lighting = Lighting()
-        self.clear_values = dict(CLEAR_VALUES)
+        self.clear_values = CLEAR_VALUES.copy()
         """What glClearColor, glClearDepth and glClearStencil set."""
         self._current_color = np.array([1.0, 1.0, 1.0, 1.0])
         self._stacks = {gl.MODELVIEW: [np.eye(4)], gl.PROJECTION: [np.eye(4)]}
@@ -186,7 +186,7 @@ class Context:
         if mask & ~all_bits:
             raise ValueError(f"mask: unknown bits {mask & ~all_bits:#x}; use COLOR_BUFFER_BIT, "
                              "DEPTH_BUFFER_BIT and STENCIL_BUFFER_BIT")
-        self.device.clear(mask, dict(self.clear_values), self.state_snapshot(), self._active_trace)
+        self.device.clear(mask, self.clear_values.copy(), self.state_snapshot(), self._active_trace)
 
     # -- capabilities ---------------------------------------------------------------
     def enable(self, cap: int) -> None:

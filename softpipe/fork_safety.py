@@ -26,7 +26,7 @@ def _mark_child() -> None:
     global _forked_after_openmp
     from numba.np.ufunc import parallel
     if parallel._is_initialized and parallel.threading_layer() == "omp":
-        from numba.np.ufunc import omppool
+        from numba.np.ufunc import omppool  # type: ignore[attr-defined]  # a C extension
         _forked_after_openmp = omppool.openmp_vendor == "GNU"
 
 

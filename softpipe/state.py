@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from copy import copy
 from dataclasses import dataclass, field
+from typing import TypedDict
 
 import numpy as np
 
@@ -99,7 +100,7 @@ class FragmentOps:
     blend_src_alpha: int = gl.ONE
     blend_dst_alpha: int = gl.ZERO
     blend_color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
-    color_mask: tuple[bool, bool, bool, bool] = (True, True, True, True)
+    color_mask: tuple[bool, ...] = (True, True, True, True)
 
 
 @dataclass
@@ -118,6 +119,14 @@ class Rasterization:
     multisample: bool = True
 
 
-CLEAR_VALUES = {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}
+class ClearValues(TypedDict):
+    """What glClearColor, glClearDepth and glClearStencil set: (r, g, b, a), depth, stencil."""
+
+    color: tuple[float, ...]
+    depth: float
+    stencil: int
+
+
+CLEAR_VALUES: ClearValues = {"color": (0.0, 0.0, 0.0, 0.0), "depth": 1.0, "stencil": 0}
 """GL's initial glClearColor, glClearDepth and glClearStencil (what a new framebuffer is
 cleared to); copy it before changing it."""

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 from ctypes import CFUNCTYPE, POINTER, c_double, c_float, c_int, c_ubyte, c_uint, c_void_p
+from typing import TYPE_CHECKING, Any
 
 FRAMEBUFFER = 0x8D40
 RENDERBUFFER = 0x8D41
@@ -86,7 +87,7 @@ _boolean = c_ubyte
 _sizei = c_int
 _uint_p = POINTER(c_uint)
 
-_SIGNATURES = {
+_SIGNATURES: dict[str, tuple[Any, ...]] = {
     "glEnable": (None, _enum),
     "glDisable": (None, _enum),
     "glDepthFunc": (None, _enum),
@@ -184,9 +185,13 @@ class GLFunctions:
                 raise OSError(f"eglGetProcAddress found no {name}")
             setattr(self, name, CFUNCTYPE(restype, *argtypes)(address))
 
+    if TYPE_CHECKING:
+        def __getattr__(self, name: str) -> Any:
+            """The functions set above, by name, for type checkers (not defined at run time)."""
+
     def errors(self) -> list[int]:
         """The GL error codes recorded since the last call (glGetError until NO_ERROR)."""
-        codes = []
+        codes: list[int] = []
         while (code := self.glGetError()) != 0 and len(codes) < 8:
             codes.append(code)
         return codes

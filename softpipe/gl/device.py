@@ -30,6 +30,7 @@ from __future__ import annotations
 import weakref
 from collections.abc import Mapping
 from functools import partial
+from typing import Any
 
 import numpy as np
 
@@ -40,7 +41,7 @@ from ..pipeline.draw import DrawState, draw_state
 from ..programs.fixed_function import FIXED_FUNCTION
 from ..programs.glsl import GLSLProgram
 from ..programs.program import Program
-from ..state import CLEAR_VALUES, FragmentOps, Rasterization
+from ..state import CLEAR_VALUES, ClearValues, FragmentOps, Rasterization
 from . import calls
 from .fixed_function import FIXED_FUNCTION_GLSL, fixed_function_attributes, lighting_uniforms
 from .framebuffer import GLFramebuffer
@@ -122,7 +123,7 @@ class GLDevice:
         g.glPolygonOffset(raster.polygon_offset_factor, raster.polygon_offset_units)
 
     # -- clearing -------------------------------------------------------------------
-    def clear(self, mask: int, values: Mapping[str, object], state: DrawState,
+    def clear(self, mask: int, values: ClearValues, state: DrawState,
               trace=None) -> None:
         """glClear(mask), by GL: honours the scissor test and the write masks."""
         with self._shared.current() as g:
@@ -150,7 +151,7 @@ class GLDevice:
         (:mod:`softpipe.gl.textures`).
         """
         shaders = _glsl_of(program)
-        values = dict(uniforms)
+        values: dict[str, Any] = dict(uniforms)    # checked by set_uniforms
         values = {**lighting_uniforms(values.pop("lighting")), **values}
         attributes = mesh.attributes()
         if shaders is FIXED_FUNCTION_GLSL:
@@ -190,6 +191,7 @@ class GLDevice:
         return arrays.get(key) if reference() is source else None
 
     def _keep_array(self, source, key, vertex_array) -> None:
+        assert self._resident is not None            # called only for a resident device
         entry = self._resident.get(id(source))
         if entry is None or entry[0]() is not source:
             entry = (weakref.ref(source), {})

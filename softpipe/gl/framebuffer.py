@@ -55,7 +55,7 @@ class GLFramebuffer:
         self.width, self.height, self.hdr, self.samples = width, height, hdr, samples
         self._device = device
         self._color_format = calls.RGBA32F if hdr else calls.RGBA8
-        names = {"framebuffers": [], "renderbuffers": [], "textures": []}
+        names: dict[str, list[int]] = {"framebuffers": [], "renderbuffers": [], "textures": []}
         with device.current() as g:
             limit = g.get_integer(calls.MAX_RENDERBUFFER_SIZE)
             if width > limit or height > limit:
@@ -129,7 +129,7 @@ class GLFramebuffer:
         """Every colour sample: (H, W, S, 4), uint8 (float32 for HDR), bottom row first,
         fetched by a shader into a (W S, H) framebuffer."""
         width, samples = self.width * self.samples, self.samples
-        names = {"framebuffers": [], "renderbuffers": [], "textures": []}
+        names: dict[str, list[int]] = {"framebuffers": [], "renderbuffers": [], "textures": []}
         with self._device.current() as g:
             try:
                 fbo = self._framebuffer(g, names, 1, width)      # bound: the fetch draws here
@@ -139,8 +139,9 @@ class GLFramebuffer:
                 g.glColorMask(True, True, True, True)
                 g.glViewport(0, 0, width, self.height)
                 shader = self._device.compiled(_FETCH_SAMPLES)
-                shader["samples_texture"].value = 0
-                shader["samples"].value = samples
+                # moderngl's stub: program[name] is any member; both are uniforms
+                shader["samples_texture"].value = 0  # type: ignore[union-attr]
+                shader["samples"].value = samples  # type: ignore[union-attr]
                 g.glActiveTexture(calls.TEXTURE0)
                 g.glBindTexture(calls.TEXTURE_2D_MULTISAMPLE, self._color_texture)
                 vertex_array = self._device.ctx.vertex_array(shader, [])

@@ -21,28 +21,34 @@ from .. import programs
 from ..programs.glsl import CG_LIBRARY, GLSLProgram, glsl, shaders
 
 
+def _glsl(program: programs.Program) -> GLSLProgram:
+    """The GLSL half of a lecture program (each has one)."""
+    assert program.glsl is not None
+    return program.glsl
+
+
 def reflection_program(environment: str = "cube", per_fragment: bool = False,
                        vertex_indices: bool = False) -> GLSLProgram:
     """The GLSL of :func:`softpipe.programs.reflection_program` (same variants)."""
-    return programs.reflection_program(environment, per_fragment, vertex_indices).glsl
+    return _glsl(programs.reflection_program(environment, per_fragment, vertex_indices))
 
 
 def refraction_program(formula: str = "cg") -> GLSLProgram:
     """The GLSL of :func:`softpipe.programs.refraction_program` (same variants)."""
-    return programs.refraction_program(formula).glsl
+    return _glsl(programs.refraction_program(formula))
 
 
 def dispersion_program(fresnel: str = "empirical", per_fragment: bool = False) -> GLSLProgram:
     """The GLSL of :func:`softpipe.programs.dispersion_program` (same variants)."""
-    return programs.dispersion_program(fresnel, per_fragment).glsl
+    return _glsl(programs.dispersion_program(fresnel, per_fragment))
 
 
 def bump_program(normalize: str = "cube", specular: bool = False) -> GLSLProgram:
     """The GLSL of :func:`softpipe.programs.bump_program` (same variants)."""
-    return programs.bump_program(normalize, specular).glsl
+    return _glsl(programs.bump_program(normalize, specular))
 
 
-DECAL = programs.DECAL.glsl
+DECAL = _glsl(programs.DECAL)
 """The GLSL of :data:`softpipe.programs.DECAL`: ``texture(decalMap, texCoord)``, unlit."""
 
 __all__ = ["CG_LIBRARY", "DECAL", "bump_program", "dispersion_program", "glsl",

@@ -33,7 +33,8 @@ def set_uniforms(program, values: Mapping[str, object]) -> None:
         uniform = program[name]
         if not isinstance(uniform, moderngl.Uniform):
             continue
-        if uniform.fmt == "1i" and uniform.gl_type not in (_INT, _BOOL):
+        # fmt and gl_type exist on moderngl's Uniform at run time; its stub omits them
+        if uniform.fmt == "1i" and uniform.gl_type not in (_INT, _BOOL):  # type: ignore[attr-defined]
             continue                     # a sampler: softpipe.gl.textures binds it
         if name not in values:
             raise ValueError(f"uniforms: the GLSL program needs {name!r}")

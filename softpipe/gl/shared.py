@@ -14,9 +14,13 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..programs.glsl import GLSLProgram
 from .calls import EGL, GLFunctions
+
+if TYPE_CHECKING:
+    import moderngl
 
 
 class GLUnavailableError(RuntimeError):
@@ -27,13 +31,12 @@ class GLUnavailableError(RuntimeError):
 class SharedContext:
     """The shared moderngl context, the raw GL functions and the compiled programs."""
 
-    ctx: object
-    """The moderngl.Context."""
+    ctx: moderngl.Context
     egl: EGL
     egl_context: tuple
     """(display, no surface, no surface, context) of ``ctx``, for eglMakeCurrent."""
     gl: GLFunctions
-    programs: dict[GLSLProgram, object] = field(default_factory=dict)
+    programs: dict[GLSLProgram, moderngl.Program] = field(default_factory=dict)
     """The moderngl Programs compiled so far."""
 
     @contextmanager
@@ -58,7 +61,7 @@ class SharedContext:
         except OSError:
             self.egl.make_current(*release)
 
-    def compiled(self, program: GLSLProgram):
+    def compiled(self, program: GLSLProgram) -> moderngl.Program:
         """The moderngl Program of ``program``, compiled once per process."""
         if program not in self.programs:
             self.programs[program] = self.ctx.program(vertex_shader=program.vertex_source,
@@ -80,7 +83,9 @@ def shared_context() -> SharedContext:
             import moderngl
             egl = EGL()
             before = egl.current()
-            ctx = moderngl.create_standalone_context(backend="egl", require=330)
+            # moderngl's stub types **settings as dicts; backend is a str
+            ctx = moderngl.create_standalone_context(backend="egl",  # type: ignore[arg-type]
+                                                     require=330)
             # moderngl made the new context current: note it, then restore the caller's
             _shared = SharedContext(ctx, egl, egl.current(), GLFunctions(egl))
             _shared._restore(before)

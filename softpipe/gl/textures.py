@@ -80,7 +80,8 @@ def bind_textures(g: calls.GLFunctions, program, textures: Mapping) -> list[int]
                 g.glTexImage2D(calls.TEXTURE_CUBE_MAP_POSITIVE_X + face if cube else target,
                                k, calls.RGBA32F, image.shape[1], image.shape[0], 0, calls.RGBA,
                                calls.FLOAT, image.ctypes.data_as(ctypes.c_void_p))
-        wraps = ((calls.TEXTURE_WRAP_S, texture.wrap_s), (calls.TEXTURE_WRAP_T, texture.wrap_t))
+        wraps: tuple[tuple[int, int], ...] = ((calls.TEXTURE_WRAP_S, texture.wrap_s),
+                                              (calls.TEXTURE_WRAP_T, texture.wrap_t))
         if cube:
             wraps += ((calls.TEXTURE_WRAP_R, texture.wrap_t),)
             seamless = texture.seamless

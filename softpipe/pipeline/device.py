@@ -18,12 +18,14 @@ A device is made by ``device(width, height, hdr, samples=S)`` and has:
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Protocol
 
 import numpy as np
 
 from ..fork_safety import check_not_forked
 from ..mesh import Mesh
 from ..programs.program import Program
+from ..state import ClearValues
 from .draw import DrawState, run_clear, run_draw
 from .framebuffer import Framebuffer, to_unorm8
 from .trace import PixelTrace
@@ -35,6 +37,46 @@ blocks, not whole-buffer temporaries (a 16384 x 16384 read peaked at 10.4 GB wit
 them); big enough that the parallel resolve is started a few hundred times at most."""
 
 
+class DeviceFramebuffer(Protocol):
+    """What the Context reads of a device's framebuffer (each device has its own kind)."""
+
+    width: int
+    height: int
+    hdr: bool
+    samples: int
+
+
+class Device(Protocol):
+    """The calls a Context makes of its device (module docstring), for type checkers."""
+
+    can_trace: bool
+    stage_seconds: dict[str, float]
+
+    @property
+    def framebuffer(self) -> DeviceFramebuffer: ...
+
+    def clear(self, mask: int, values: ClearValues, state: DrawState,
+              trace: PixelTrace | None = None) -> None: ...
+
+    def draw(self, mesh: Mesh, program: Program, uniforms: Mapping[str, object],
+             textures: Mapping[str, object] | None, state: DrawState,
+             trace: PixelTrace | None = None, label: str | None = None) -> None: ...
+
+    def read_color(self) -> np.ndarray: ...
+
+    def read_color_float(self) -> np.ndarray: ...
+
+    def read_depth(self) -> np.ndarray: ...
+
+    def read_stencil(self) -> np.ndarray: ...
+
+    def read_samples(self, buffer: str) -> np.ndarray: ...
+
+    def finish(self) -> None: ...
+
+    def release(self) -> None: ...
+
+
 class RasterDevice:
     """softpipe's pipeline and its framebuffer of NumPy arrays (:mod:`.framebuffer`)."""
 
@@ -44,7 +86,7 @@ class RasterDevice:
         self.framebuffer = Framebuffer(width, height, hdr, samples)
         self.stage_seconds: dict[str, float] = {}
 
-    def clear(self, mask: int, values: Mapping[str, object], state: DrawState,
+    def clear(self, mask: int, values: ClearValues, state: DrawState,
               trace: PixelTrace | None = None) -> None:
         run_clear(self.framebuffer, mask, values, state, trace)
 

@@ -27,7 +27,7 @@ import numpy as np
 from ..constants import COLOR_BUFFER_BIT, DEPTH_BUFFER_BIT, STENCIL_BUFFER_BIT
 from ..mesh import Mesh
 from ..programs.program import FragmentProgram, Program
-from ..state import FragmentOps, Rasterization
+from ..state import ClearValues, FragmentOps, Rasterization
 from ..textures.texture import Sampled
 from ..validation import finite_scalar, real_array
 from .clip import clip_triangles, guard_band
@@ -76,7 +76,7 @@ def _intersection(width: int, height: int, boxes) -> tuple[int, int, int, int]:
     return x0, y0, max(x0, x1), max(y0, y1)
 
 
-def run_clear(framebuffer: Framebuffer, mask: int, values: Mapping[str, object],
+def run_clear(framebuffer: Framebuffer, mask: int, values: ClearValues,
               state: DrawState, trace: PixelTrace | None = None) -> None:
     """glClear(mask) with the clear ``values`` ("color", "depth", "stencil"): inside the
     scissor box, through the colour, depth and stencil write masks."""
@@ -145,7 +145,7 @@ def bind_uniforms(fragment: FragmentProgram, uniforms: Mapping[str, object]) -> 
     float64 copies of arrays (a program cannot write into the caller's array, as GLSL
     cannot assign a uniform), each of the shape the program declared (if it declared
     one): compiled code reads them unchecked, so nothing else may reach it."""
-    values = []
+    values: list[float | np.ndarray] = []
     for name, shape in fragment.uniform_shapes.items():
         if name not in uniforms:
             raise ValueError(f"uniforms: fragment program {fragment.name} needs {name!r}")
@@ -178,8 +178,9 @@ def bind_textures(fragment: FragmentProgram, textures: Mapping[str, object] | No
     for name in fragment.textures:
         if name not in textures:
             raise ValueError(f"textures: fragment program {fragment.name} needs {name!r}")
-        if not isinstance(textures[name], Sampled):
+        texture = textures[name]
+        if not isinstance(texture, Sampled):
             raise TypeError(f"textures[{name!r}]: expected a softpipe.textures.Texture2D "
-                            f"or CubeMap, got {type(textures[name]).__name__}")
-        values.append(textures[name].sampler())
+                            f"or CubeMap, got {type(texture).__name__}")
+        values.append(texture.sampler())
     return tuple(values)

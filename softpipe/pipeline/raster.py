@@ -559,7 +559,7 @@ def rasterize(framebuffer: Framebuffer, setup: SetupTriangles, ops: FragmentOps,
                  setup.depth_offset, setup.depth, setup.inv_w, setup.varyings, fb.color,
                  depth, stencil, pack_ops(ops), np.array(ops.blend_color, dtype=np.float64),
                  uniforms, textures, *trace)
-    check = ()
+    check: tuple[np.ndarray, ...] = ()
     if program.checked:
         written = [(fb.color, features.color_write), (depth, features.depth_write),
                    (stencil, features.stencil_test)]
@@ -650,11 +650,11 @@ def _program_failure(program: FragmentProgram, check: tuple, uniforms: tuple,
     except Exception as error:                       # the program's own exception
         cause = error
     what = f"{type(cause).__name__}: {cause}" if cause is not None else "an exception"
-    error = FragmentProgramError(
+    failure_error = FragmentProgramError(
         f"fragment program {program.name} raised {what} at pixel ({x}, {y}); the draw "
         f"was undone")
-    error.__cause__ = cause
-    return error
+    failure_error.__cause__ = cause
+    return failure_error
 
 
 _NO_DEPTH = (np.ones((1, 1), dtype=np.float32), np.ones((1, 1, 1), dtype=np.float32))
@@ -702,10 +702,10 @@ def loop_source(program: FragmentProgram, features: LoopFeatures, trace: bool,
             hoist.append(f"{v}_0, {v}_1, {v}_2 = vary[k0, {j}], vary[k1, {j}], vary[k2, {j}]")
             lines.append(f"{v} = q0 * {v}_0 + q1 * {v}_1 + q2 * {v}_2")
             if name in program.derivatives:
-                at = {point: f"(h{point}0 * {v}_0 + h{point}1 * {v}_1 + h{point}2 * {v}_2)"
-                      for point in "aru"}
-                lines += [f"{v}_dx = {at['r']} * hsr - {at['a']} * hsa",
-                          f"{v}_dy = {at['u']} * hsu - {at['a']} * hsa"]
+                at_point = {point: f"(h{point}0 * {v}_0 + h{point}1 * {v}_1 + h{point}2 * {v}_2)"
+                            for point in "aru"}
+                lines += [f"{v}_dx = {at_point['r']} * hsr - {at_point['a']} * hsa",
+                          f"{v}_dy = {at_point['u']} * hsu - {at_point['a']} * hsa"]
         args.append("(" + ", ".join(names) + ",)")
         if name in program.derivatives:
             slopes[name] = [[f"{v}_{axis}" for v in names] for axis in ("dx", "dy")]
@@ -823,6 +823,7 @@ def _cached_loop(program: FragmentProgram, features: LoopFeatures, trace: bool,
                   "tests enabled; typically 5-30 s, once: later runs load it from %s)",
                   program.name, folder)
     spec = importlib.util.spec_from_file_location(name, path)
+    assert spec is not None and spec.loader is not None     # always, for a .py path
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)

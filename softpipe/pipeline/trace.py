@@ -23,6 +23,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import constants as gl
+from ..state import ClearValues
 from ..validation import integer
 from .raster import TRACE_LAYOUT
 
@@ -133,9 +134,9 @@ class FragmentEvent:
 
     call: Call
     triangle: int
-    barycentrics: tuple[float, float, float]
+    barycentrics: tuple[float, ...]
     depth: float
-    program_color: tuple[float, float, float, float]
+    program_color: tuple[float, ...]
     stencil_passed: bool | None
     depth_passed: bool | None
     stencil_before: int | None
@@ -239,7 +240,7 @@ class PixelTrace:
                              f"{self.pixels}")
         return PixelHistory(x, y, self.events[self.slot[y, x]])
 
-    def begin_clear(self, mask: int, values: dict, ops) -> Call:
+    def begin_clear(self, mask: int, values: ClearValues, ops) -> Call:
         """The next traced call, a glClear(mask) with these clear values and write masks."""
         return self._next_call("clear", _clear_state(mask, values, ops))
 
@@ -312,7 +313,7 @@ class PixelTrace:
 
 
 def perspective_barycentrics(corners: np.ndarray, viewport: tuple[int, int, int, int],
-                             x: int, y: int) -> tuple[float, float, float]:
+                             x: int, y: int) -> tuple[float, ...]:
     """(b0, b1, b2) of pixel (x, y)'s centre for a triangle of clip positions ``corners``
     (3, 4): the weights with sum_k b_k corner_k on the line of sight through the
     centre and sum b_k = 1. With the clip (x, y, w) of the corners as the columns of M,
@@ -349,9 +350,9 @@ def _draw_state(ops, raster, program_name: str, triangles: int) -> dict:
     }
 
 
-def _clear_state(mask: int, values: dict, ops) -> dict:
+def _clear_state(mask: int, values: ClearValues, ops) -> dict:
     """The state of a clear that a pixel history shows."""
-    state = {"mask": buffer_bits(mask)}
+    state: dict[str, object] = {"mask": buffer_bits(mask)}
     if mask & gl.COLOR_BUFFER_BIT:
         state.update(color=tuple(float(c) for c in values["color"]), color_mask=ops.color_mask)
     if mask & gl.DEPTH_BUFFER_BIT:
