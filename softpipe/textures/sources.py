@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
-from os import PathLike
+from os import PathLike, fspath
 from typing import NamedTuple
 
 import numpy as np
@@ -69,7 +69,7 @@ def read_image(name: str, path: str | PathLike) -> np.ndarray:
             if header is not None and header.raw_mode in DEEP_PNG_MODES:
                 image = _deep_png(path, header)
             else:
-                image = np.asarray(iio.imread(path))
+                image = np.asarray(iio.imread(fspath(path)))   # imageio: str or Path only
         except Exception as error:                  # so do imageio's plugins
             raise _unreadable(name, path, error) from None
     if image.ndim == 2:
@@ -115,6 +115,7 @@ def _deep_png(path: str | PathLike, header: _Header) -> np.ndarray:
     ("RGB;16L") keeps the other byte, the low one; a grey-alpha pixel's four bytes come
     whole under the raw mode "RGBA".
     """
+    assert header.raw_mode is not None              # one of DEEP_PNG_MODES
     if header.raw_mode == "LA;16B":
         grey_alpha = _decoded_as(path, "RGBA").astype(np.uint16)
         return (grey_alpha[..., 0::2] << 8) | grey_alpha[..., 1::2]
@@ -199,7 +200,7 @@ def load_cube_map(paths: Sequence[str | PathLike], **cube_options) -> CubeMap:
     if len(paths) != 6:
         raise ValueError(f"paths: expected six faces (+X, -X, +Y, -Y, +Z, -Z), "
                          f"got {len(paths)}")
-    faces = []
+    faces: list[np.ndarray] = []
     for k, path in enumerate(paths):
         image = read_image(f"paths[{k}]", path)
         _face(f"paths[{k}]", image, *((None, None) if k == 0 else faces[0].shape[1:]))

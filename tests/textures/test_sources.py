@@ -148,6 +148,23 @@ def test_load_decal_flips_so_the_picture_bottom_is_t0(tmp_path):
     assert decal.wrap_s == sp.CLAMP_TO_EDGE and len(decal.levels) == 3
 
 
+class _PathLike:
+    """An os.PathLike that is neither a str nor a pathlib.Path."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def __fspath__(self):
+        return str(self.path)
+
+
+def test_load_decal_reads_any_path_like(tmp_path):
+    image = np.random.default_rng(3).integers(0, 256, (4, 6, 3), dtype=np.uint8)
+    iio.imwrite(tmp_path / "decal.png", image)
+    decal = load_decal(_PathLike(tmp_path / "decal.png"), flip=False)
+    np.testing.assert_array_equal(decal.levels[0][..., :3], image / np.float32(255.0))
+
+
 def test_checker_decal():
     decal = checker_decal(8, 4, colors=((1, 0, 0), (0, 0, 1, 0.5)))
     texels = decal.levels[0]
