@@ -30,13 +30,15 @@ def borrowed_sampler(typingctx, sampler):
     and strides, whose reference counting does nothing. An intrinsic, so it exists only
     in compiled code: called from Python it raises, and no borrowed view can reach Python
     (where it would outlive its owner's memory)."""
+    # Numba's stub of BaseTuple omits the __iter__ its members are read with
     if not (isinstance(sampler, types.BaseTuple)
-            and all(isinstance(member, types.Array) for member in sampler)):
+            and all(isinstance(member, types.Array)
+                    for member in sampler)):  # type: ignore[attr-defined]
         return None
 
     def codegen(context, builder, signature, args):
         views = []
-        for index, array_type in enumerate(sampler):
+        for index, array_type in enumerate(sampler):  # type: ignore[arg-type, var-annotated]
             view = context.make_array(array_type)(
                 context, builder, value=builder.extract_value(args[0], index))
             view.meminfo = cgutils.get_null_value(view.meminfo.type)

@@ -94,7 +94,8 @@ def mip_chain(base: np.ndarray) -> list[np.ndarray]:
         above = levels[-1].astype(np.float64)
         rows = _pairs(above, 1)
         total = sum(cols for row in rows for cols in _pairs(row, 2))
-        levels.append((total / 4.0).astype(np.float32))
+        # a sum of four arrays, never the 0 of an empty sum that mypy allows for
+        levels.append((total / 4.0).astype(np.float32))  # type: ignore[union-attr]
     return levels
 
 
@@ -140,16 +141,17 @@ class Sampled:
         self.wrap_t = enum("wrap_t", wrap_t, WRAP_MODES)
         self._params = np.array([self.wrap_s, self.wrap_t, self.min_filter, self.mag_filter,
                                  int(seamless)], dtype=np.int64)
-        self._base = base
-        self._packed = None
+        self._base: np.ndarray | None = base
+        self._packed: tuple[np.ndarray, np.ndarray, list[np.ndarray]] | None = None
 
     @property
     def mipmapped(self) -> bool:
         """True when the minification filter reads mip levels (so a chain exists)."""
         return self.min_filter in MIPMAPPED
 
-    def _pack(self):
+    def _pack(self) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
         if self._packed is None:
+            assert self._base is not None                # dropped only once packed
             levels = mip_chain(self._base) if self.mipmapped else [self._base]
             self._packed = pack_levels(levels)
             self._base = None                     # level 0 now lives in the packed store
