@@ -71,7 +71,7 @@ def load_model(path: Path) -> trimesh.Trimesh:
     try:
         if kind in TEXT_FORMATS:
             model = trimesh.load(io.StringIO(_text(path)), file_type=kind, force="mesh",
-                                 resolver=trimesh.resolvers.FilePathResolver(path))
+                                 resolver=trimesh.resolvers.FilePathResolver(str(path)))
         else:
             model = trimesh.load(path, force="mesh")
     except Exception as error:  # trimesh raises many kinds

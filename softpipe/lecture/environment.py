@@ -101,8 +101,8 @@ def _wall(axis: str, columns: int = 8, rows: int = 3) -> Mesh:
     normal = np.zeros(3)
     normal["xyz".index(axis[1])] = sign
     right = np.cross(normal, (0.0, 1.0, 0.0))          # rightward seen from the origin
-    a, h = np.meshgrid(np.linspace(0.0, 1.0, columns + 1), np.linspace(0.0, 1.0, rows + 1))
-    a, h = a.ravel(), h.ravel()
+    a, h = (grid.ravel() for grid in np.meshgrid(np.linspace(0.0, 1.0, columns + 1),
+                                                 np.linspace(0.0, 1.0, rows + 1)))
     positions = (normal * _HALF_WIDTH + np.outer(2.0 * a - 1.0, right) * _HALF_WIDTH
                  + np.outer(_GROUND_Y + h * (_WALL_TOP - _GROUND_Y), (0.0, 1.0, 0.0)))
     shade = (0.45 + 0.55 * a) * (0.7 + 0.3 * h)

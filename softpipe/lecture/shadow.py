@@ -127,8 +127,10 @@ def jet_mesh() -> sp.Mesh:
     for mesh, offset, rgb in parts:
         mesh = mesh.copy()
         mesh.apply_translation(offset)
-        mesh.visual.vertex_colors = np.tile(np.append(np.rint(np.array(rgb) * 255), 255)
-                                            .astype(np.uint8), (len(mesh.vertices), 1))
+        # a trimesh.creation mesh has ColorVisuals (trimesh types visual as any kind)
+        mesh.visual.vertex_colors = np.tile(  # type: ignore[union-attr]
+            np.append(np.rint(np.array(rgb) * 255), 255).astype(np.uint8),
+            (len(mesh.vertices), 1))
         meshes.append(mesh)
     jet = trimesh.util.concatenate(meshes)
     jet.apply_translation((0.0, JET_HEIGHT, 0.0))

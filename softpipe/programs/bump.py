@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from functools import partial
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -118,7 +119,7 @@ def bump_specular_exact(normalMapTexCoord, lightDirection, halfAngle, normalMapT
                             diffuseColor, specularColor, shininess)
 
 
-def C8E1v_bumpWall(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str, object],
+def C8E1v_bumpWall(attributes: Mapping[str, np.ndarray], uniforms: Mapping[str, Any],
                    specular: bool = False) -> VertexOutput:
     """C8E1v_bumpWall: oPosition, oTexCoord, lightDirection = lightPosition - position.xyz;
     with ``specular`` also the half-angle vector toward ``eyePosition``.

@@ -9,6 +9,7 @@ The texture is sampled with its own filters and the exact derivatives of texCoor
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from .program import Program, VertexOutput, fragment_program
 
 
 def textured_vertex(attributes: Mapping[str, np.ndarray],
-                    uniforms: Mapping[str, object]) -> VertexOutput:
+                    uniforms: Mapping[str, Any]) -> VertexOutput:
     """oPosition and oTexCoord (GL's current texture coordinate (0, 0) if the mesh has none)."""
     position = attributes["position"]
     texcoord = attributes.get("texcoord")

@@ -206,7 +206,7 @@ def dispersion_program(fresnel: str = "empirical", per_fragment: bool = False) -
     if per_fragment and fresnel != "empirical":
         raise ValueError("fresnel: the per-fragment variant uses the empirical factor")
     fragment = dispersion_per_fragment if per_fragment else C7E6f_dispersion
-    defines = ("ENV_CUBE", f"FRESNEL_{fresnel.upper()}")
+    defines: tuple[str, ...] = ("ENV_CUBE", f"FRESNEL_{fresnel.upper()}")
     defines += ("PER_FRAGMENT",) if per_fragment else ()
     return Program(partial(C7E5v_dispersion, fresnel=fresnel, per_fragment=bool(per_fragment)),
                    fragment, glsl=shaders(

@@ -16,6 +16,7 @@ Fragment side: the interpolated colour (Gouraud shading).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -75,7 +76,7 @@ def lit_colors(eye_positions: np.ndarray, eye_normals: np.ndarray,
             to_light = _unit(offset)
             attenuation = 1.0 / (light.constant_attenuation + light.linear_attenuation * distance
                                  + light.quadratic_attenuation * distance**2)
-        spot = 1.0
+        spot: float | np.ndarray = 1.0
         if light.spot_cutoff != 180.0:
             cos_angle = -(to_light @ _unit(light.spot_direction))
             inside = cos_angle >= np.cos(np.radians(light.spot_cutoff))
@@ -90,7 +91,9 @@ def lit_colors(eye_positions: np.ndarray, eye_normals: np.ndarray,
                 + np.maximum(n_dot_l, 0.0)[:, None] * (diffuse_m[..., :3] * light.diffuse[:3])
                 + specular[:, None] * (material.specular[:3] * light.specular[:3]))
         scale = attenuation * spot
-        rgb = rgb + (scale[:, None] * term if np.ndim(scale) else scale * term)
+        # mypy cannot narrow by np.ndim: scale is an array wherever it is indexed
+        rgb = rgb + (scale[:, None] * term  # type: ignore[index]
+                     if np.ndim(scale) else scale * term)
     out = np.empty((len(eye_positions), 4))
     out[:, :3] = rgb
     out[:, 3] = diffuse_m[..., 3]
@@ -98,7 +101,7 @@ def lit_colors(eye_positions: np.ndarray, eye_normals: np.ndarray,
 
 
 def fixed_function_vertex(attributes: Mapping[str, np.ndarray],
-                          uniforms: Mapping[str, object]) -> VertexOutput:
+                          uniforms: Mapping[str, Any]) -> VertexOutput:
     """glVertex through modelview and projection, glColor or GL 1.x lighting per vertex.
 
     Parameters

@@ -25,8 +25,9 @@ its own filters and the exact derivatives of texCoord.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from functools import partial
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -56,8 +57,9 @@ def reflect_per_fragment(i, n):
     return reflect(i, normalize(n))
 
 
-_DECLARATION = dict(uniforms={"reflectivity": ()}, textures=("decalMap", "environmentMap"),
-                    derivatives=("texCoord",))
+_DECLARATION: dict[str, Any] = dict(uniforms={"reflectivity": ()},
+                                    textures=("decalMap", "environmentMap"),
+                                    derivatives=("texCoord",))
 
 
 def _with_lookup(lookup, name: str, doc: str, per_fragment: bool):
@@ -65,6 +67,7 @@ def _with_lookup(lookup, name: str, doc: str, per_fragment: bool):
     from the vertices or (``per_fragment``) from R = reflect(I, normalize(N)) of the
     interpolated I and N: each variant of the lookup and of where R is computed is this
     one body, declared under its own name."""
+    fragment: Callable[..., Any]
     if per_fragment:
         def fragment(texCoord, I, N, texCoord_dx, texCoord_dy, reflectivity, decalMap,
                      environmentMap):
@@ -245,7 +248,7 @@ def reflection_program(environment: str = "cube", per_fragment: bool = False,
                 else _FRAGMENT_PROGRAMS[environment, bool(per_fragment)])
     vertex = partial(C7E1v_reflection, environment=environment,
                      per_fragment=bool(per_fragment), vertex_indices=bool(vertex_indices))
-    defines = (f"ENV_{environment.upper()}",)
+    defines: tuple[str, ...] = (f"ENV_{environment.upper()}",)
     defines += ("PER_FRAGMENT",) if per_fragment else ()
     defines += ("VERTEX_INDICES",) if vertex_indices else ()
     return Program(vertex, fragment, glsl=shaders(

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,7 @@ class WorldVertices:
 
 
 def world_vertices(attributes: Mapping[str, np.ndarray],
-                   uniforms: Mapping[str, object]) -> WorldVertices:
+                   uniforms: Mapping[str, Any]) -> WorldVertices:
     """The shared lines of C7E1v/C7E3v/C7E5v, after checking ``modelToWorld`` (4, 4) and
     ``eyePositionW`` (3,)."""
     model_to_world = read.array(uniforms, "modelToWorld", (4, 4))

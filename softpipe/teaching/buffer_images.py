@@ -109,7 +109,7 @@ def snapshot_strip(steps: Sequence[Step], buffers: Sequence[str] = BUFFERS,
     shown = [step for step in steps if step.color is not None]
     if not shown:
         raise ValueError("steps: none has a snapshot")
-    window = depth_window([step.depth for step in shown])
+    window = depth_window([step.depth for step in shown])  # type: ignore[misc]  # see _tile
     rows = []
     for buffer in buffers:
         tiles = [_tile(step, buffer, window) for step in shown]
@@ -126,6 +126,7 @@ def save_strip(path, steps: Sequence[Step], buffers: Sequence[str] = BUFFERS,
 
 
 def _tile(step: Step, buffer: str, window: tuple[float, float]) -> np.ndarray:
+    assert step.color is not None and step.depth is not None and step.stencil is not None
     if buffer == "color":
         return step.color[..., :3]
     if buffer == "depth":

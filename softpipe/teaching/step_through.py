@@ -149,7 +149,7 @@ def _argument(method: str, position: int | str, value) -> str:
         parameter = names[position] if position < len(names) else ""
     if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
         if method == "clear" and parameter == "mask" and value:
-            return " | ".join(buffer_bits(value))        # clear() refuses any other bits
+            return " | ".join(buffer_bits(int(value)))        # clear() refuses any other bits
         if parameter in _ENUM_PARAMETERS and int(value) in gl.NAMES:
             return gl.NAMES[int(value)]
         return repr(int(value))

@@ -27,6 +27,7 @@ def mirror_reference(size, samples: int = ref.DEFAULT_SAMPLES) -> Image:
     camera = ref.Camera(MIRROR_EYE, MIRROR_CENTER, (0.0, 1.0, 0.0), 40.0, *size)
     figure = mirror.ninja_mesh()
     triangles = figure.positions[figure.triangles]
+    assert figure.colors is not None                  # the ninja has vertex colours
     colors = figure.colors[figure.triangles[:, 0], :3]
     clear = np.array([0.05, 0.05, 0.1])
     eye = np.asarray(MIRROR_EYE)
