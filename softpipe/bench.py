@@ -32,6 +32,7 @@ import tracemalloc
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -179,7 +180,7 @@ def scenes() -> list[Scene]:
     """The rows, the lecture's programs first."""
     P = sp.programs
     both = ("decalMap", "environmentMap")
-    sphere = dict(set_up=set_up_camera, mesh=_sphere, levels=SPHERE_RINGS)
+    sphere: dict[str, Any] = dict(set_up=set_up_camera, mesh=_sphere, levels=SPHERE_RINGS)
     return [
         Scene("reflection, R per fragment", draw=_environment_draw(
             P.reflection_program(per_fragment=True), {"reflectivity": 0.6}, both), **sphere),
@@ -232,7 +233,7 @@ def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None,
     set_up, draw = (scene.set_up, scene.draw) if scene else (set_up_scene, frame)
     ctx = sp.Context(*size, samples=samples)
     set_up(ctx)
-    stages = {name: [] for name in STAGES}
+    stages: dict[str, list[float]] = {name: [] for name in STAGES}
     frame_stages = dict.fromkeys(STAGES, 0.0)
     device_draw = ctx.device.draw
 
@@ -240,7 +241,7 @@ def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None,
         device_draw(*args, **kwargs)
         for name in STAGES:
             frame_stages[name] += ctx.stage_seconds[name]
-    ctx.device.draw = draw_and_count
+    ctx.device.draw = draw_and_count  # type: ignore[method-assign]  # this one device's
 
     def timed(ctx, mesh) -> None:
         frame_stages.update(dict.fromkeys(STAGES, 0.0))
@@ -252,7 +253,8 @@ def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None,
     draw(ctx, mesh)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    result = {name: 1e3 * statistics.median(values[2:]) for name, values in stages.items()}
+    result: dict[str, Any] = {name: 1e3 * statistics.median(values[2:])
+                              for name, values in stages.items()}
     result["total"] = 1e3 * statistics.median(totals)
     result["peak_mib"] = peak / 2**20
     result["data_mib"] = data_bytes(mesh, ctx.device.framebuffer) / 2**20
@@ -345,7 +347,7 @@ def time_tracing(repeat: int) -> dict[int, float]:
 
     for count in TRACED_PIXELS:                          # compile the traced loops
         replay(count)
-    times = {count: [] for count in TRACED_PIXELS}
+    times: dict[int, list[float]] = {count: [] for count in TRACED_PIXELS}
     for _ in range(repeat):
         for count in TRACED_PIXELS:
             times[count].append(replay(count))
@@ -370,7 +372,7 @@ def print_multisampling(samples: int, repeat: int) -> None:
             theirs = [time_llvmpipe(SIZES[1], mesh, repeat, scene, count)
                       for count in (1, samples)]
             gl = ["-"] * 5
-            if all(theirs):
+            if theirs[0] and theirs[1]:
                 close = np.abs(ours[1]["image"].astype(int) - theirs[1]["image"]).max(axis=-1)
                 gl = [f"{theirs[0]['total']:.2f}", f"{theirs[1]['total']:.2f}",
                       f"{theirs[1]['total'] / theirs[0]['total']:.2f}",
@@ -398,9 +400,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--repeat: at least 3 frames")
     import numba
     if args.threads:
-        if args.threads > numba.config.NUMBA_NUM_THREADS:
+        # numba.config sets its NUMBA_ names at run time, from the environment
+        if args.threads > numba.config.NUMBA_NUM_THREADS:  # type: ignore[attr-defined]
             parser.error(f"--threads: this machine runs at most "
-                         f"{numba.config.NUMBA_NUM_THREADS}")
+                         f"{numba.config.NUMBA_NUM_THREADS}")  # type: ignore[attr-defined]
         numba.set_num_threads(args.threads)
         os.environ["LP_NUM_THREADS"] = str(args.threads)     # read when GL starts
     print(f"softpipe {sp.__version__}, numba {numba.__version__} with "

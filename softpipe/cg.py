@@ -21,6 +21,7 @@ The Cg Tutorial, appendix E (standard library) and chapter 7; the lecture's sect
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from functools import partial
 
 import numpy as np
@@ -200,9 +201,9 @@ def _refract_small_angle_rows(a, b, scalar):
     return _rows_of_three(refract_small_angle, a, b, scalar)
 
 
-_CACHED_ROWS = {normalize: _normalize_rows, reflect: _reflect_rows, refract: _refract_rows,
-                refract_slide: _refract_slide_rows,
-                refract_small_angle: _refract_small_angle_rows}
+_CACHED_ROWS: dict[Callable, Callable[..., np.ndarray]] = {
+    normalize: _normalize_rows, reflect: _reflect_rows, refract: _refract_rows,
+    refract_slide: _refract_slide_rows, refract_small_angle: _refract_small_angle_rows}
 """The functions the lecture's vertex programs apply per vertex, each with its cached
 kernel; any other function goes through the generic loop, compiled once per process."""
 

@@ -30,6 +30,7 @@ import shutil
 import tempfile
 import warnings
 from pathlib import Path
+from typing import TypedDict
 
 from .errors import CacheWarning
 
@@ -233,7 +234,17 @@ def compiled_loops() -> set[str]:
             for path in keyed_dir().rglob("*.rasterize-*.nbi")}
 
 
-def cache_info() -> dict[str, object]:
+class CacheInfo(TypedDict):
+    """What :func:`cache_info` reports (sizes in bytes)."""
+
+    folder: str
+    bytes: int
+    sources_hash: str
+    stale_entries: int
+    stale_bytes: int
+
+
+def cache_info() -> CacheInfo:
     """The cache folder, its size in bytes, the current key and how much is stale."""
     root = cache_dir()
     stale = stale_entries() if root.is_dir() else []

@@ -126,11 +126,13 @@ def as_mesh(mesh) -> Mesh:
     try:
         import trimesh
     except ImportError:  # pragma: no cover - trimesh is a dependency
-        trimesh = None
+        trimesh = None  # type: ignore[assignment]  # the optional-import idiom
     if trimesh is not None and isinstance(mesh, trimesh.Trimesh):
+        # a Trimesh's visual is never None (its setter makes ColorVisuals of None), and
+        # .kind tells ColorVisuals from TextureVisuals: trimesh's types say neither
         visual = mesh.visual
-        uv = getattr(visual, "uv", None) if visual.kind == "texture" else None
-        colors = visual.vertex_colors if visual.kind == "vertex" else None
+        uv = getattr(visual, "uv", None) if visual.kind == "texture" else None  # type: ignore[union-attr]
+        colors = visual.vertex_colors if visual.kind == "vertex" else None  # type: ignore[union-attr]
         normals = _vertex_normals(mesh) if len(mesh.faces) else None   # none to average
         return Mesh(mesh.vertices, mesh.faces, normals=normals, texcoords=uv, colors=colors)
     raise TypeError(f"mesh: expected a trimesh.Trimesh, a softpipe.Mesh or a dict, "

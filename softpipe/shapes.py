@@ -57,7 +57,8 @@ def ground_square(half_size: float) -> Mesh:
     """
     h = half_size
     positions = np.array([[-h, 0, -h], [-h, 0, h], [h, 0, h], [h, 0, -h]], dtype=float)
-    return Mesh(positions, [[0, 1, 2], [0, 2, 3]], normals=np.tile([0.0, 1.0, 0.0], (4, 1)))
+    return Mesh(positions, np.array([[0, 1, 2], [0, 2, 3]]),
+                normals=np.tile([0.0, 1.0, 0.0], (4, 1)))
 
 
 def wall(half_size: float = 1.0, cells: int = 1) -> Mesh:

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from functools import lru_cache
+from typing import Protocol
 
 import numpy as np
 
@@ -349,7 +350,14 @@ def _textured_ground() -> sp.Mesh:
                    texcoords=np.column_stack([(x + h) / (2 * h), (h - z) / (2 * h)]))
 
 
-def render_scene_cached(ctx: sp.Context, cache: ShadowTexture, light=LIGHT_POSITION,
+class GroundTextureCache(Protocol):
+    """What :func:`render_scene_cached` asks of its cache: a :class:`ShadowTexture`, or a
+    stand-in with the same ``texture`` call."""
+
+    def texture(self, light, model, rotation, centre, /) -> Texture2D: ...
+
+
+def render_scene_cached(ctx: sp.Context, cache: GroundTextureCache, light=LIGHT_POSITION,
                         model: sp.Mesh | None = None, rotation=JET_ROTATION,
                         centre=(0.0, 0.0, 0.0)) -> None:
     """The text's order with the ground and its clipped shadow drawn as one texture from
@@ -360,7 +368,7 @@ def render_scene_cached(ctx: sp.Context, cache: ShadowTexture, light=LIGHT_POSIT
     ----------
     ctx : Context
         Set up by :func:`set_up_view`.
-    cache : ShadowTexture
+    cache : ShadowTexture (or a stand-in, :class:`GroundTextureCache`)
     light : (4,) float
         The light's position, world space.
     model : Mesh, optional

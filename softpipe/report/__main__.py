@@ -20,6 +20,7 @@ import platform
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 from ..cli import parse_size
 from . import output
@@ -109,9 +110,10 @@ def write_report(selected, size: tuple[int, int], repeat: int, out: Path) -> int
     progress.show(len(selected), "done")
     progress.close()
     elapsed = time.perf_counter() - started
-    report = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-              "size": list(size), "repeat": repeat, "machine": _machine(),
-              "total_s": elapsed, "plots": plots, "techniques": results}
+    report: dict[str, Any] = {
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "size": list(size), "repeat": repeat, "machine": _machine(),
+        "total_s": elapsed, "plots": plots, "techniques": results}
     header = (f"# Error against run time\n\n{size[0]}x{size[1]}, median of {repeat} runs "
               f"after one warm-up per variant; {report['date']}, "
               f"{report['machine']['cpu']}, {report['machine']['cores']} cores, "

@@ -12,6 +12,7 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 MIN_REPEAT = 5
 """The fewest timed runs a report row may rest on."""
@@ -44,7 +45,10 @@ class Timing:
         return (self.max_ms - self.min_ms) / self.median_ms if self.median_ms > 0 else 0.0
 
 
-def measure(run: Callable[[], object], repeat: int, frames: int = 1) -> tuple[Timing, object]:
+Result = TypeVar("Result")
+
+
+def measure(run: Callable[[], Result], repeat: int, frames: int = 1) -> tuple[Timing, Result]:
     """Time ``run()`` (which draws ``frames`` frames) after one warm-up call.
 
     Returns the :class:`Timing` and what the last run returned (its images), so scoring

@@ -64,7 +64,7 @@ def _plane_texture(min_filter: int, mag_filter: int) -> Texture2D:
 
 def make_sampling(size) -> Setup:
     positions = np.array([[-20, -1, -0.5], [20, -1, -0.5], [20, -1, -40], [-20, -1, -40]], float)
-    plane = sp.Mesh(positions, [[0, 1, 2], [0, 2, 3]], texcoords=_plane_uv(positions))
+    plane = sp.Mesh(positions, np.array([[0, 1, 2], [0, 2, 3]]), texcoords=_plane_uv(positions))
     camera = plane_camera(size)
 
     def run_with(texture):
