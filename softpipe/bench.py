@@ -241,7 +241,7 @@ def time_softpipe(size, mesh, repeat: int, scene: Scene | None = None,
         device_draw(*args, **kwargs)
         for name in STAGES:
             frame_stages[name] += ctx.stage_seconds[name]
-    ctx.device.draw = draw_and_count  # type: ignore[method-assign]  # this one device's
+    ctx.device.draw = draw_and_count  # type: ignore[method-assign]  # wraps this device's draw
 
     def timed(ctx, mesh) -> None:
         frame_stages.update(dict.fromkeys(STAGES, 0.0))
