@@ -19,6 +19,7 @@ import importlib.util
 import io
 import struct
 import zlib
+from collections.abc import Generator
 from pathlib import Path
 
 import numpy as np
@@ -256,7 +257,7 @@ class Mp4Writer:
         self._fps = 1000.0 / integer("duration_ms", duration_ms, 10)
         self._path = str(path)
         self._size: tuple[int, int] | None = None
-        self._frames = None
+        self._frames: Generator[None, np.ndarray | None, None] | None = None
         self._write_frames = imageio_ffmpeg.write_frames
 
     def append(self, frame: np.ndarray) -> None:

@@ -215,13 +215,14 @@ def load_model(path: Path) -> trimesh.Trimesh | trimesh.Scene:
     try:
         if kind in TEXT_FORMATS:
             model = trimesh.load(io.StringIO(_text(path)), file_type=kind,
-                                 resolver=trimesh.resolvers.FilePathResolver(path))
+                                 resolver=trimesh.resolvers.FilePathResolver(str(path)))
         else:
             model = trimesh.load(path)   # not force="mesh": it copies (SciPy for face colours)
     except Exception as error:  # trimesh raises many kinds
         raise ValueError(f"cannot load --mesh {path}: {error}") from None
     parts = model.geometry.values() if isinstance(model, trimesh.Scene) else [model]
-    if not any(isinstance(part, trimesh.Trimesh) and len(part.faces) for part in parts):
+    if not isinstance(model, trimesh.Trimesh | trimesh.Scene) or not any(
+            isinstance(part, trimesh.Trimesh) and len(part.faces) for part in parts):
         raise ValueError(f"cannot load --mesh {path}: it holds no triangles")
     return model
 

@@ -30,6 +30,7 @@ import shutil
 import tempfile
 import warnings
 from pathlib import Path
+from typing import TypedDict
 
 from .errors import CacheWarning
 
@@ -180,13 +181,14 @@ def install_keyed_cache() -> None:
     checked there (``VerifiedCacheFile``, the same for other folders)."""
     from numba.core import caching
 
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl      # numba < 0.61
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # type: ignore[attr-defined]  # numba < 0.61
     if any(getattr(cls, "softpipe", False) for cls in impl._locator_classes):
         return
-    caching.IndexDataCacheFile = _verified_cache_file(caching.IndexDataCacheFile)
-    mixin, base = caching._SourceFileBackedLocatorMixin, caching._CacheLocator
+    # replacing Numba's class by a subclass is the point: mypy refuses any such assignment
+    caching.IndexDataCacheFile = _verified_cache_file(  # type: ignore[misc, assignment]
+        caching.IndexDataCacheFile)
 
-    class SoftpipeCacheLocator(mixin, base):
+    class SoftpipeCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
         softpipe = True
 
         def __init__(self, py_func, py_file):
@@ -232,7 +234,17 @@ def compiled_loops() -> set[str]:
             for path in keyed_dir().rglob("*.rasterize-*.nbi")}
 
 
-def cache_info() -> dict[str, object]:
+class CacheInfo(TypedDict):
+    """What :func:`cache_info` reports (sizes in bytes)."""
+
+    folder: str
+    bytes: int
+    sources_hash: str
+    stale_entries: int
+    stale_bytes: int
+
+
+def cache_info() -> CacheInfo:
     """The cache folder, its size in bytes, the current key and how much is stale."""
     root = cache_dir()
     stale = stale_entries() if root.is_dir() else []

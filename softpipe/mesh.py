@@ -147,7 +147,7 @@ def as_mesh(mesh, crease_angle: float | None = None) -> Mesh:
     try:
         import trimesh
     except ImportError:  # pragma: no cover - trimesh is a dependency
-        trimesh = None
+        trimesh = None  # type: ignore[assignment]  # the optional-import idiom
     if trimesh is not None and isinstance(mesh, trimesh.Trimesh):
         return _from_trimesh(mesh, crease_angle)
     if trimesh is not None and isinstance(mesh, trimesh.Scene):

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from functools import lru_cache
+from typing import Protocol
 
 import numpy as np
 
@@ -127,8 +128,10 @@ def jet_mesh() -> sp.Mesh:
     for mesh, offset, rgb in parts:
         mesh = mesh.copy()
         mesh.apply_translation(offset)
-        mesh.visual.vertex_colors = np.tile(np.append(np.rint(np.array(rgb) * 255), 255)
-                                            .astype(np.uint8), (len(mesh.vertices), 1))
+        # a trimesh.creation mesh has ColorVisuals (trimesh types visual as any kind)
+        mesh.visual.vertex_colors = np.tile(  # type: ignore[union-attr]
+            np.append(np.rint(np.array(rgb) * 255), 255).astype(np.uint8),
+            (len(mesh.vertices), 1))
         meshes.append(mesh)
     jet = trimesh.util.concatenate(meshes)
     jet.apply_translation((0.0, JET_HEIGHT, 0.0))
@@ -347,7 +350,14 @@ def _textured_ground() -> sp.Mesh:
                    texcoords=np.column_stack([(x + h) / (2 * h), (h - z) / (2 * h)]))
 
 
-def render_scene_cached(ctx: sp.Context, cache: ShadowTexture, light=LIGHT_POSITION,
+class GroundTextureCache(Protocol):
+    """What :func:`render_scene_cached` asks of its cache: a :class:`ShadowTexture`, or a
+    stand-in with the same ``texture`` call."""
+
+    def texture(self, light, model, rotation, centre, /) -> Texture2D: ...
+
+
+def render_scene_cached(ctx: sp.Context, cache: GroundTextureCache, light=LIGHT_POSITION,
                         model: sp.Mesh | None = None, rotation=JET_ROTATION,
                         centre=(0.0, 0.0, 0.0)) -> None:
     """The text's order with the ground and its clipped shadow drawn as one texture from
@@ -358,7 +368,7 @@ def render_scene_cached(ctx: sp.Context, cache: ShadowTexture, light=LIGHT_POSIT
     ----------
     ctx : Context
         Set up by :func:`set_up_view`.
-    cache : ShadowTexture
+    cache : ShadowTexture (or a stand-in, :class:`GroundTextureCache`)
     light : (4,) float
         The light's position, world space.
     model : Mesh, optional

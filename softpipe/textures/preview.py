@@ -93,7 +93,7 @@ def _label(text: str, scale: int) -> np.ndarray:
     ``scale`` x ``scale``."""
     from PIL import Image, ImageDraw
     left, top, right, bottom = ImageDraw.Draw(Image.new("L", (1, 1))).textbbox((0, 0), text)
-    image = Image.new("L", (right - left, bottom - top))
+    image = Image.new("L", (int(right - left), int(bottom - top)))
     ImageDraw.Draw(image).text((-left, -top), text, fill=255)
     ink = np.asarray(image) >= 128
     return np.repeat(np.repeat(ink, scale, axis=0), scale, axis=1)
