@@ -27,6 +27,7 @@ html_title = f"softpipe {release}"
 # their package's prefix only.
 nitpicky = True
 nitpick_ignore_regex = [
+    (r"py:class", r"softpipe\.report\.measure\.Result"),   # a TypeVar: nothing to link to
     (r"py:.*", r"(numpy|np|numba|trimesh|moderngl|imageio|PIL|IPython)(\..*)?"),
     (r"py:.*", r"(NDArray|ArrayLike|DTypeLike)"),
     (r"py:class", r"(argparse|collections\.abc|os|pathlib|typing|types|enum)\..*|Path"),  # stdlib
