@@ -21,7 +21,9 @@ def oiio():
         import OpenImageIO
     except ImportError:
         message = 'OpenImageIO not installed (pip install -e ".[hdr]")'
-        if os.environ.get("CI"):
+        # openimageio's wheels need NumPy 2: CI's minimum-versions job (NumPy 1) cannot
+        # install the extra, every other CI job must test it
+        if os.environ.get("CI") and int(np.__version__.split(".")[0]) >= 2:
             pytest.fail(f"CI is set, so the HDR loaders must be tested: {message}")
         pytest.skip(message)
     return OpenImageIO
