@@ -30,8 +30,12 @@ MAX_FRAMES = 360
 
 
 def parser_for(prog: str, doc: str | None) -> argparse.ArgumentParser:
-    """An argparse parser for ``prog`` described by the module docstring ``doc`` in
+    """An argparse parser for ``prog`` (``python -m softpipe.demo``; ``softpipe-demo``
+    when that console script runs it) described by the module docstring ``doc`` in
     plain text (:func:`plain_text`, its line breaks kept), with ``--version``."""
+    script = "softpipe-" + prog.rsplit(".", 1)[-1]
+    if Path(sys.argv[0]).name == script:
+        prog = script
     parser = argparse.ArgumentParser(prog=prog, description=plain_text(doc or ""),
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"softpipe {__version__}")

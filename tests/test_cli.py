@@ -177,6 +177,14 @@ def test_help_is_plain_text(name, capsys):
     assert f"python -m softpipe.{name}" in text
 
 
+@pytest.mark.parametrize("argv0, prog", [("/venv/bin/softpipe-demo", "softpipe-demo"),
+                                         ("/src/softpipe/demo.py", "python -m softpipe.demo"),
+                                         ("/venv/bin/softpipe", "python -m softpipe.demo")])
+def test_usage_names_the_command_the_user_typed(argv0, prog, monkeypatch):
+    monkeypatch.setattr(sys, "argv", [argv0])
+    assert cli.parser_for("python -m softpipe.demo", "").prog == prog
+
+
 def test_plain_text_shows_what_sphinx_shows():
     assert cli.plain_text("``a`` :func:`b` :mod:`~softpipe.compile_cache` "
                           ":data:`softpipe.animation.WRITERS` :doc:`the page <x/y>` "
