@@ -26,5 +26,8 @@ def test_notebooks_are_committed_without_outputs():
 
 
 def test_the_docs_site_renders_every_notebook():
+    """docs/examples/notebooks is a link to examples/notebooks in the repository, and a
+    copy of it in the sdist (which stores links as the files they point to)."""
     site_notebooks = Path(__file__).resolve().parent.parent / "docs" / "examples" / "notebooks"
-    assert site_notebooks.resolve() == NOTEBOOKS[0].parent
+    assert [(path.name, path.read_bytes()) for path in sorted(site_notebooks.glob("*.ipynb"))] \
+        == [(path.name, path.read_bytes()) for path in NOTEBOOKS]
