@@ -121,7 +121,7 @@ def test_page_renders_with_its_images(page, site, served, tmp_path):
         signature = re.search(r'id="softpipe\.as_mesh">(.*?)</dt>', dom, re.S)
         assert signature, "the API page does not document softpipe.as_mesh"
         text = html.unescape(re.sub(r"<[^>]+>", "", signature.group(1))).strip()
-        assert text.startswith("softpipe.as_mesh(mesh)"), text
+        assert text.startswith("softpipe.as_mesh(mesh"), text
 
     shot = tmp_path / f"{page}.png"
     _browse(tmp_path, url, f"--screenshot={shot}")

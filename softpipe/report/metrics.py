@@ -61,8 +61,8 @@ def iou(mask: np.ndarray, reference_mask: np.ndarray) -> float:
     a, b = np.asarray(mask, dtype=bool), np.asarray(reference_mask, dtype=bool)
     if a.shape != b.shape:
         raise ValueError(f"mask, reference_mask: shapes differ, {a.shape} and {b.shape}")
-    union = np.count_nonzero(a | b)
-    return 1.0 if union == 0 else np.count_nonzero(a & b) / union
+    union = int(np.count_nonzero(a | b))
+    return 1.0 if union == 0 else int(np.count_nonzero(a & b)) / union
 
 
 def pareto_front(times: Sequence[float], errors: Sequence[float]) -> list[bool]:

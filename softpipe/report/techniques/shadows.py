@@ -92,7 +92,9 @@ class _Refreshed:
 def make_shadow(size) -> Setup:
     lights = _shadow_lights()
     frames = [shadow_reference(size, light) for light in lights]
-    objects = np.logical_or.reduce([frame[3] for frame in frames])
+    objects = np.zeros(frames[0][3].shape, dtype=bool)     # any light's frame's objects
+    for frame in frames:
+        objects |= frame[3]
     mask = ~objects
 
     def every_frame(order):
