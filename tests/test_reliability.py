@@ -445,7 +445,9 @@ def test_a_failing_cache_save_only_warns(tmp_path, monkeypatch, fragment, where)
 
 
 LONG_DRAW = """
-import sys, time, numpy as np, softpipe as sp
+import signal, sys, time, numpy as np, softpipe as sp
+# as from a terminal: a shell that starts a job in the background (CI) ignores SIGINT in it
+signal.signal(signal.SIGINT, signal.default_int_handler)
 rng = np.random.default_rng(1)
 n = 600
 depths = rng.uniform(-0.5, 0.5, n)
