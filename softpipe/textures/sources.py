@@ -107,7 +107,7 @@ def _header(path: str | PathLike) -> _Header | None:
     format Pillow does not know (imageio may have another plugin for it)."""
     from PIL import Image, UnidentifiedImageError
     try:
-        with Image.open(path) as image:
+        with Image.open(fspath(path)) as image:   # Pillow < 10: str or Path only
             raw_mode = (image.tile[0][3] if image.format == "PNG" and len(image.tile) == 1
                         else None)
             return _Header(image.size, raw_mode)
@@ -139,7 +139,7 @@ def _deep_png(path: str | PathLike, header: _Header) -> np.ndarray:
 def _decoded_as(path: str | PathLike, raw_mode: str) -> np.ndarray:
     """The PNG's pixels as Pillow unpacks them from ``raw_mode`` into its image mode."""
     from PIL import Image
-    with Image.open(path) as image:
+    with Image.open(fspath(path)) as image:
         (codec, extents, offset, _), = image.tile
         image.tile = [(codec, extents, offset, raw_mode)]
         image.load()
