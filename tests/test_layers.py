@@ -22,7 +22,8 @@ LAYERS = (
     ("lecture", ("softpipe.lecture",)),
     ("teaching", ("softpipe.teaching",)),
     ("cli", ("softpipe.cli", "softpipe.animation")),
-    ("apps", ("softpipe.demo", "softpipe.bench", "softpipe.report", "softpipe.examples",
+    ("apps", ("softpipe.demo", "softpipe.bench", "softpipe.report", "softpipe.oracle",
+              "softpipe.examples",
               "softpipe.__main__")),
 )
 """Bottom first. ``softpipe`` (the package's ``__init__``: ``import softpipe as sp``) sits
