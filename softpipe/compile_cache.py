@@ -35,9 +35,13 @@ from typing import TypedDict
 from .errors import CacheWarning
 
 _PACKAGE = Path(__file__).parent
+UNCOMPILED = ("oracle",)
+"""Subpackages that Numba compiles nothing of (a test checks they never mention numba):
+editing them keeps the compiled code."""
 SOURCES_HASH = hashlib.sha1(b"".join(
-    path.read_bytes() for path in sorted(_PACKAGE.rglob("*.py")))).hexdigest()[:12]
-"""Changes whenever any of softpipe's sources changes."""
+    path.read_bytes() for path in sorted(_PACKAGE.rglob("*.py"))
+    if path.relative_to(_PACKAGE).parts[0] not in UNCOMPILED)).hexdigest()[:12]
+"""Changes whenever any of softpipe's sources that Numba may compile changes."""
 
 
 def cache_dir() -> Path:

@@ -114,3 +114,14 @@ def test_importing_softpipe_and_the_demos_loads_neither_trimesh_nor_imageio():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_the_uncompiled_subpackages_hold_no_numba_code():
+    """SOURCES_HASH leaves out UNCOMPILED: true only while none of their modules compiles
+    anything (no numba import, no njit, no fragment program of their own)."""
+    from softpipe.compile_cache import _PACKAGE, UNCOMPILED
+    for package in UNCOMPILED:
+        for path in sorted((_PACKAGE / package).rglob("*.py")):
+            text = path.read_text()
+            for word in ("numba", "njit", "@fragment_program"):
+                assert word not in text, f"{path}: mentions {word}: remove it from UNCOMPILED"
