@@ -32,6 +32,13 @@ NEAREST_MIPMAP_NEAREST, LINEAR_MIPMAP_NEAREST = 0x2700, 0x2701
 NEAREST_MIPMAP_LINEAR, LINEAR_MIPMAP_LINEAR = 0x2702, 0x2703
 REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT = 0x2901, 0x812F, 0x8370
 
+GL_NAMES = {"NEAREST": NEAREST, "LINEAR": LINEAR, "NEAREST_MIPMAP_NEAREST": NEAREST_MIPMAP_NEAREST,
+            "LINEAR_MIPMAP_NEAREST": LINEAR_MIPMAP_NEAREST,
+            "NEAREST_MIPMAP_LINEAR": NEAREST_MIPMAP_LINEAR,
+            "LINEAR_MIPMAP_LINEAR": LINEAR_MIPMAP_LINEAR, "REPEAT": REPEAT,
+            "CLAMP_TO_EDGE": CLAMP_TO_EDGE, "MIRRORED_REPEAT": MIRRORED_REPEAT}
+"""The sampler enumerants by name (as a bundle's scene.json writes them)."""
+
 _FILTERS = {NEAREST: "nearest", LINEAR: "linear"}
 _MIN_FILTERS = {  # GL minification filter -> (min_filter, mipmap_filter, uses the chain)
     NEAREST: ("nearest", "nearest", False), LINEAR: ("linear", "nearest", False),
