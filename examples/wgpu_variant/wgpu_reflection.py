@@ -126,7 +126,8 @@ def request_device():
     if adapter is None:
         raise WgpuUnavailableError(f"wgpu {wgpu.__version__} found no adapter")
     if "float32-filterable" not in adapter.features:
-        raise WgpuUnavailableError(f"adapter {adapter.info['device']!r} cannot filter "
+        raise WgpuUnavailableError(f"adapter {adapter.info['device']!r} "
+                                   f"({adapter.info['backend_type']}) cannot filter "
                                    f"rgba32float textures (no float32-filterable)")
     return adapter.request_device_sync(required_features=["float32-filterable"])
 
