@@ -21,7 +21,7 @@ LAYERS = (
     ("gl", ("softpipe.gl",)),
     ("lecture", ("softpipe.lecture",)),
     ("teaching", ("softpipe.teaching",)),
-    ("cli", ("softpipe.cli", "softpipe.animation")),
+    ("cli", ("softpipe.cli", "softpipe.parallel", "softpipe.animation")),
     ("apps", ("softpipe.demo", "softpipe.bench", "softpipe.report", "softpipe.examples",
               "softpipe.__main__")),
 )

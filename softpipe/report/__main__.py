@@ -1,4 +1,5 @@
-"""``python -m softpipe.report [TECHNIQUE ...] [--size WxH] [--repeat N] [--out DIR]``:
+"""``python -m softpipe.report [TECHNIQUE ...] [--size WxH] [--repeat N] [--out DIR]
+[--workers N | --scheduler ADDRESS]``:
 error against run time for every technique of the lecture, against independent
 references (docs/report.md).
 
@@ -8,12 +9,15 @@ warm-up run (and their spread), the compile time apart, RMSE, PSNR, max error an
 share of pixels off by more than 1/255 against the reference, and whether the variant is
 on the Pareto front. Writes DIR/report.md, report.csv, report.json, one
 error-against-time plot per technique (with matplotlib, the extra ``plot``) and the
-reference images.
+reference images. ``--workers`` runs the techniques in local processes, ``--scheduler``
+on a Dask cluster: the scores are the same, the timings then share the machines'
+cores (best with one worker).
 """
 
 from __future__ import annotations
 
 import datetime
+import functools
 import os
 import platform
 import sys
@@ -22,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from ..cli import Progress, announce_compiling, check_folder, parse_size, parser_for
+from ..parallel import Executor, add_executor_arguments, executor_from_args
 from . import output
 from .measure import MAX_REPEAT, MIN_REPEAT
 from .runner import run_technique
@@ -68,6 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--list", action="store_true", help="list the techniques and exit")
     parser.add_argument("--quiet", action="store_true",
                         help="no compiling notice and no progress bar on stderr")
+    add_executor_arguments(parser)
     args = parser.parse_args(argv)
     if args.list:
         for name, technique in TECHNIQUES.items():
@@ -87,42 +93,48 @@ def main(argv: list[str] | None = None) -> int:
     if args.out.exists() and not args.out.is_dir():
         parser.error(f"--out {args.out}: is a file; give a folder")
     check_folder(parser, "--out", args.out if args.out.is_dir() else args.out.parent)
+    executor = executor_from_args(parser, args)
     args.out.mkdir(exist_ok=True)
     selected = [TECHNIQUES[name] for name in (args.techniques or TECHNIQUES)]
     announce_compiling(args.quiet)
-    return write_report(selected, args.size, args.repeat, args.out, args.quiet)
+    return write_report(selected, args.size, args.repeat, args.out, args.quiet, executor)
 
 
 def write_report(selected, size: tuple[int, int], repeat: int, out: Path,
-                 quiet: bool = False) -> int:
-    """Run ``selected`` techniques and write every output into ``out`` (each file whole,
-    or, if the run fails, as it was); ``quiet``: no progress bar."""
+                 quiet: bool = False, executor: Executor | None = None) -> int:
+    """Run ``selected`` techniques on ``executor`` (this process by default) and write
+    every output into ``out`` (each file whole, or, if the run fails, as it was);
+    ``quiet``: no progress bar."""
+    executor = executor or Executor()
     started = time.perf_counter()
     progress = Progress(len(selected), quiet=quiet)
     plots = output.plot_available()
-    results = []
-    for index, technique in enumerate(selected):
-        result = run_technique(technique, size, repeat, progress, index)
+    results = executor.map(functools.partial(run_technique, size=size, repeat=repeat),
+                           selected, progress)
+    for technique, result in zip(selected, results, strict=True):
         image = result.pop("_reference_image")
         output.write_image(out / f"{technique.name}-reference.png", image)
         result["reference_image"] = f"{technique.name}-reference.png"
         if plots:
             output.write_plot(out / f"{technique.name}.png", result)
             result["plot"] = f"{technique.name}.png"
-        results.append(result)
         print(output.markdown_table(result), flush=True)
     progress.show(len(selected), "done")
     progress.close()
     elapsed = time.perf_counter() - started
     report: dict[str, Any] = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "size": list(size), "repeat": repeat, "machine": _machine(),
+        "size": list(size), "repeat": repeat, "workers": executor.workers,
+        "scheduler": executor.scheduler, "machine": _machine(),
         "total_s": elapsed, "plots": plots, "techniques": results}
     header = (f"# Error against run time\n\n{size[0]}x{size[1]}, median of {repeat} runs "
               f"after one warm-up per variant; {report['date']}, "
               f"{report['machine']['cpu']}, {report['machine']['cores']} cores, "
-              f"{report['machine']['numba_threads']} Numba threads; whole run "
-              f"{elapsed:.0f} s.\n")
+              f"{report['machine']['numba_threads']} Numba threads; run "
+              f"{executor.describe()}; whole run {elapsed:.0f} s.\n")
+    if executor != Executor():
+        header += ("\nThe techniques ran side by side, sharing the cores: the times are "
+                   "comparable within this run only (`--workers 1` gives the best).\n")
     if not plots:
         header += ("\nmatplotlib is not installed (`pip install -e .[plot]`): tables only, "
                    "no plots.\n")

@@ -12,17 +12,21 @@ from .metrics import image_errors, iou, pareto_front, psnr
 REFERENCE_KIND = "independent, float64 NumPy"
 
 
-def run_technique(technique, size: tuple[int, int], repeat: int, progress,
+def run_technique(technique, size: tuple[int, int], repeat: int, progress=None,
                   index: int = 0) -> dict:
     """Build the technique's scene and reference, time and score every variant;
-    ``index`` is its place in the run, for the progress bar."""
-    progress.show(index, f"{technique.name}: reference")
+    ``progress`` (none by default, as in a worker process) shows each variant at
+    ``index``, the technique's place in the run. The result is plain data (its reference
+    image a NumPy array), which pickles back from a worker."""
+    if progress is not None:
+        progress.show(index, f"{technique.name}: reference")
     start = time.perf_counter()
     setup = technique.make(size)
     setup_s = time.perf_counter() - start
     rows = []
     for k, variant in enumerate(setup.variants):
-        progress.show(index + k / len(setup.variants), f"{technique.name}: {variant.name}")
+        if progress is not None:
+            progress.show(index + k / len(setup.variants), f"{technique.name}: {variant.name}")
         timing, images = measure(variant.run, repeat, frames=technique.frames)
         scores = [image_errors(image, reference, setup.mask)
                   for image, reference in zip(images, setup.reference, strict=True)]
