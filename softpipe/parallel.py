@@ -191,8 +191,9 @@ class Executor:
             return f"on the Dask cluster at {self.scheduler}"
         if self.workers == 1:
             return "in one process"
-        return (f"in {self.workers} local worker processes of "
-                f"{threads_per_worker(self.workers)} Numba threads each")
+        threads = threads_per_worker(self.workers)
+        return (f"in {self.workers} local worker processes of {threads} Numba "
+                f"thread{'s' if threads > 1 else ''} each")
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:

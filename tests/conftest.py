@@ -179,6 +179,19 @@ def require_gl():
         pytest.skip(f"no OpenGL context here: {error}")
 
 
+def require_dask():
+    """dask.distributed (the extra ``dask``); skips the test where it is missing, unless
+    the environment variable CI is set: there it fails."""
+    try:
+        import dask.distributed
+    except ImportError as error:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI is set, so the Dask tests must run: {error}")
+        pytest.skip(f"dask.distributed is not installed (pip install 'softpipe[dask]'): "
+                    f"{error}")
+    return dask.distributed
+
+
 @pytest.fixture
 def gl_twin():
     """softpipe.gl.GLContext, to draw the same calls with llvmpipe (see :func:`require_gl`)."""

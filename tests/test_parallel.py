@@ -7,7 +7,6 @@ installed, and fail under CI as the GL tests do."""
 from __future__ import annotations
 
 import json
-import os
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ import softpipe as sp
 from softpipe.lecture import shadow
 from softpipe.parallel import WorkerError, run_all
 from softpipe.report import __main__ as report
-from tests.conftest import refused
+from tests.conftest import refused, require_dask
 
 LIGHTS = [(x, 120.0, -40.0, 1.0) for x in (-120.0, -60.0, 0.0, 60.0, 120.0)]
 """Five point lights for the shadow listing's scene: five shadows, five images."""
@@ -39,18 +38,6 @@ def fails_on_bad(item: Named) -> str:
     if item.name == "bad-scene":
         raise ZeroDivisionError("the scene divides by zero")
     return item.name
-
-
-def require_dask():
-    """dask.distributed; skips the test where it is missing, fails it under CI."""
-    try:
-        import dask.distributed
-    except ImportError as error:
-        if os.environ.get("CI"):
-            pytest.fail(f"CI is set, so the Dask tests must run: {error}")
-        pytest.skip(f"dask.distributed is not installed (pip install 'softpipe[dask]'): "
-                    f"{error}")
-    return dask.distributed
 
 
 @pytest.fixture(scope="module")
