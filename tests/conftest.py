@@ -179,13 +179,23 @@ def require_gl():
         pytest.skip(f"no OpenGL context here: {error}")
 
 
+def ci_requires(extra: str) -> bool:
+    """Whether this CI job must run the tests of ``extra``: the environment variable CI is
+    set and the job installed that extra (SOFTPIPE_CI_EXTRAS, comma-separated, set by
+    .ci/run; unset means every extra)."""
+    if not os.environ.get("CI"):
+        return False
+    installed = os.environ.get("SOFTPIPE_CI_EXTRAS")
+    return installed is None or bool({extra, "test"} & set(installed.split(",")))
+
+
 def require_dask():
     """dask.distributed (the extra ``dask``); skips the test where it is missing, unless
-    the environment variable CI is set: there it fails."""
+    this CI job installed the extra (:func:`ci_requires`): there it fails."""
     try:
         import dask.distributed
     except ImportError as error:
-        if os.environ.get("CI"):
+        if ci_requires("dask"):
             pytest.fail(f"CI is set, so the Dask tests must run: {error}")
         pytest.skip(f"dask.distributed is not installed (pip install 'softpipe[dask]'): "
                     f"{error}")

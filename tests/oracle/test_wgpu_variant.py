@@ -2,21 +2,21 @@
 API renders the exported golden scenes as softpipe does.
 
 Needs wgpu-py (the ``wgpu`` extra) and a Vulkan (or Metal, D3D12) adapter, e.g. Mesa's
-lavapipe (mesa-vulkan-drivers); skipped without them, except that where wgpu-py is
-installed and the environment variable CI is set (CI's main job) a missing adapter fails
-the tests. (The minimum-versions job installs no wgpu extra: skipped there.)
+lavapipe (mesa-vulkan-drivers); skipped without them, except in a CI job that installed
+the wgpu extra (the main job; tests/conftest.py, ci_requires): there they fail.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from tests.conftest import ci_requires
 
 VARIANT = Path(__file__).resolve().parents[2] / "examples" / "wgpu_variant"
 sys.path.insert(0, str(VARIANT))
@@ -26,13 +26,18 @@ import wgpu_reflection as wr  # noqa: E402
 
 @pytest.fixture(scope="module")
 def renderer() -> wr.ReflectionRenderer:
-    """The variant's renderer; skips where wgpu or an adapter is missing (the adapter's
-    absence fails under CI)."""
-    pytest.importorskip("wgpu", reason='wgpu-py not installed (pip install -e ".[wgpu]")')
+    """The variant's renderer; skips where wgpu or an adapter is missing, except in a CI
+    job that installed the wgpu extra (tests/conftest.py, ci_requires): there it fails."""
+    try:
+        import wgpu  # noqa: F401
+    except ImportError as error:
+        if ci_requires("wgpu"):
+            pytest.fail(f"CI installed the wgpu extra, so its tests must run: {error}")
+        pytest.skip('wgpu-py not installed (pip install -e ".[wgpu]")')
     try:
         return wr.ReflectionRenderer()
     except wr.WgpuUnavailableError as error:
-        if os.environ.get("CI"):
+        if ci_requires("wgpu"):
             pytest.fail(f"CI is set, so the wgpu variant's tests must run: {error}")
         pytest.skip(f"no wgpu adapter here: {error}")
 
