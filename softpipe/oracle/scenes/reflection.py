@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from softpipe.shapes import wall
 from softpipe.textures import checker_decal
 
 from ..scene import ProgramSpec, Scene
@@ -45,3 +46,26 @@ def reflection_cube_per_fragment() -> Scene:
         ("reflection", "cube-face", "decal-lerp"),
         ProgramSpec("reflection_program", {"environment": "cube", "per_fragment": True}),
         0.7)
+
+
+@golden
+def reflection_cube_quad() -> Scene:
+    """Two large triangles: per-vertex R interpolated over a whole mirror, where any
+    change of the per-vertex vectors (normalizing I, which Cg does not) moves the whole
+    picture, not only a sub-pixel band as on the fine sphere."""
+    eye = (0.4, 0.9, 2.6)
+    uniforms = {"modelToWorld": np.eye(4).tolist(), "eyePositionW": list(eye),
+                "reflectivity": 1.0}
+    calls = [*common.clear(), *common.camera(eye), ("enable", "DEPTH_TEST"),
+             ("draw", {"mesh": "mirror", "program": "reflect", "uniforms": uniforms,
+                       "textures": {"environmentMap": "environment", "decalMap": "decal"},
+                       "label": "drawMirror"})]
+    return Scene("reflection-cube-quad",
+                 "A square mirror of two triangles, R per vertex (C7E1v) interpolated "
+                 "across each, fully reflective: the courtyard fills the square.",
+                 ("reflection", "cube-face", "interpolation"), common.SIZE, common.SIZE,
+                 calls, meshes={"mirror": wall(1.0)},
+                 textures={"environment": common.environment(),
+                           "decal": checker_decal(64, 8)},
+                 programs={"reflect": ProgramSpec("reflection_program",
+                                                  {"environment": "cube"})})
