@@ -27,4 +27,5 @@ def all_scenes() -> list[Scene]:
     return [make() for make in SCENES.values()]
 
 
-from . import reflection  # noqa: E402, F401  (each module registers its scenes)
+from . import reflection  # noqa: E402, F401, I001  (each module registers its scenes)
+from . import fragment_ops, listings, rasterization  # noqa: E402, F401
