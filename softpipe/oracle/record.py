@@ -176,6 +176,6 @@ def recorded_scene(name: str, description: str, probes: tuple[str, ...], width: 
     of ``width`` x ``height`` (``names`` and ``programs`` as for the Recorder)."""
     recorder = Recorder(width, height, names, programs)
     replay_function(recorder)
-    return Scene(name, description, probes, width, height, recorder.calls,
+    return Scene(name, description, probes, width, height, tuple(recorder.calls),
                  meshes=recorder.meshes, textures=recorder.textures,
                  programs=recorder.programs, samples=samples)

@@ -43,7 +43,7 @@ def depth_equal_ties() -> Scene:
     return Scene("depth-equal-ties",
                  "Each half drawn twice with the same depths (sloped): the second draw fails "
                  "LESS on the left (grey stays) and passes LEQUAL on the right (green).",
-                 ("depth-func", "invariance"), SIZE, SIZE, calls,
+                 ("depth-func", "invariance"), SIZE, SIZE, tuple(calls),
                  meshes={"left": rect(0.0, 0.0, 48.0, 96.0, -0.7, 0.6),
                          "right": rect(48.0, 0.0, 96.0, 96.0, -0.7, 0.6)})
 
@@ -61,7 +61,7 @@ def depth_mask_range() -> Scene:
                  "Three bands, a near quad then a far one: the left's near quad leaves no "
                  "depth (mask off, yellow wins); the middle keeps blue; on the right depth "
                  "ranges put the far quad ahead (magenta wins over cyan).",
-                 ("depth-mask", "depth-range"), SIZE, SIZE, calls,
+                 ("depth-mask", "depth-range"), SIZE, SIZE, tuple(calls),
                  meshes={"near-a": rect(4.0, 8.0, 30.0, 88.0, 0.8),
                          "far-a": rect(4.0, 20.0, 30.0, 76.0, -0.8),
                          "near-b": rect(35.0, 8.0, 61.0, 88.0, 0.8),
@@ -81,7 +81,7 @@ def polygon_offset() -> Scene:
                  "Two decals coplanar with a steeply sloped grey plane (other vertices, so "
                  "their depths round differently): offset (-2, -2) shows the left one red "
                  "everywhere, (2, 2) hides the right one entirely.",
-                 ("polygon-offset", "depth-func"), SIZE, SIZE, calls,
+                 ("polygon-offset", "depth-func"), SIZE, SIZE, tuple(calls),
                  meshes={"base": rect(0.0, 0.0, 96.0, 96.0, -0.9, 0.9),
                          "decal-left": rect(8.0, 10.0, 44.0, 86.0, -0.9 + 1.8 * 10 / 96,
                                             -0.9 + 1.8 * 86 / 96),
@@ -113,7 +113,7 @@ def stencil_mirror_ops() -> Scene:
                  "The mirror's stencil ops: an octagon written ALWAYS/REPLACE with colour "
                  "masked off, then full-screen quads with EQUAL/KEEP (red inside) and "
                  "NOTEQUAL (blue outside).",
-                 ("stencil", "color-mask"), SIZE, SIZE, calls,
+                 ("stencil", "color-mask"), SIZE, SIZE, tuple(calls),
                  meshes={"octagon": octagon(48.0, 48.0, 38.0),
                          "screen": rect(0.0, 0.0, 96.0, 96.0)})
 
@@ -142,7 +142,7 @@ def stencil_shadow_once() -> Scene:
                  "A half-transparent shadow of two overlapping triangles on stencilled "
                  "ground: blended once per pixel with EQUAL/ZERO (left) and EQUAL/INCR "
                  "(middle), twice where they overlap without the stencil (right, darker).",
-                 ("stencil", "blend", "projected-shadow"), SIZE, SIZE, calls,
+                 ("stencil", "blend", "projected-shadow"), SIZE, SIZE, tuple(calls),
                  meshes={"ground": rect(0.0, 0.0, 96.0, 96.0), "left": bowtie(2.0),
                          "middle": bowtie(34.0), "right": bowtie(66.0)})
 
@@ -162,7 +162,7 @@ def stencil_write_mask() -> Scene:
                  "Stencil 0xFF written through write mask 0x0F on the left half stores "
                  "0x0F: EQUAL 0x0F passes there (red, top left), EQUAL 0xFF nowhere (no "
                  "blue), EQUAL 0x3F under compare mask 0x0F again (green, bottom left).",
-                 ("stencil", "stencil-mask"), SIZE, SIZE, calls,
+                 ("stencil", "stencil-mask"), SIZE, SIZE, tuple(calls),
                  meshes={"left": rect(0.0, 0.0, 48.0, 96.0), "top": rect(0.0, 48.0, 96.0, 96.0),
                          "bottom": rect(0.0, 0.0, 96.0, 48.0),
                          "screen": rect(0.0, 0.0, 96.0, 96.0)})
@@ -181,7 +181,7 @@ def blend_factors() -> Scene:
                  "The listings' blend pairs: SRC_ALPHA, ONE_MINUS_SRC_ALPHA over light grey "
                  "(left: red 0.6 under blue 0.4, their overlap purple) and ONE, ONE on black "
                  "(right: orange plus blue, their overlap the sum).",
-                 ("blend",), SIZE, SIZE, calls,
+                 ("blend",), SIZE, SIZE, tuple(calls),
                  meshes={"over-a": rect(4.0, 10.0, 34.0, 70.0),
                          "over-b": rect(18.0, 26.0, 44.0, 86.0),
                          "black": rect(48.0, 0.0, 96.0, 96.0),

@@ -66,7 +66,7 @@ def coverage_fan() -> Scene:
                  "Sixteen triangles fanned around a pixel centre, spokes through pixel "
                  "centres, added ONE+ONE: every pixel inside orange or blue, none grey "
                  "(hit twice) or black (a gap), the centre pixel once.",
-                 ("fill-rule", "shared-edge"), SIZE, SIZE, calls,
+                 ("fill-rule", "shared-edge"), SIZE, SIZE, tuple(calls),
                  meshes={"fan-even": even, "fan-odd": odd})
 
 
@@ -99,7 +99,7 @@ def coverage_tie_grid() -> Scene:
                  "An 8x8 grid of 11 px cells, each split on its diagonal, every edge on "
                  "pixel centres, added ONE+ONE: the tie rule gives each centre to one "
                  "triangle (the left column and bottom row in, the right and top out).",
-                 ("fill-rule", "top-left", "shared-edge"), SIZE, SIZE, calls,
+                 ("fill-rule", "top-left", "shared-edge"), SIZE, SIZE, tuple(calls),
                  meshes={"grid-lower": lower, "grid-upper": upper})
 
 
@@ -136,7 +136,7 @@ def coverage_slivers() -> Scene:
                  "Twenty slivers under 0.3 px wide light only the pixel centres they "
                  "contain (dotted orange lines); zero-area triangles over them, in blue, "
                  "must light none.",
-                 ("fill-rule", "sliver", "degenerate"), SIZE, SIZE, calls,
+                 ("fill-rule", "sliver", "degenerate"), SIZE, SIZE, tuple(calls),
                  meshes={"slivers": flat_triangles(sliver_corners()),
                          "degenerate": flat_triangles(degenerate_corners())})
 
@@ -159,7 +159,7 @@ def clip_w_negative() -> Scene:
                  "A clip-space triangle with one corner at w = -1: clipped in homogeneous "
                  "space it fills the screen above the line through its w > 0 corners, "
                  "colours perspective-correct (not an inverted triangle).",
-                 ("clip-w", "perspective-interpolation"), SIZE, SIZE, calls,
+                 ("clip-w", "perspective-interpolation"), SIZE, SIZE, tuple(calls),
                  meshes={"external": external_triangle()})
 
 
@@ -180,7 +180,7 @@ def clip_near_plane() -> Scene:
                  "A checkered floor running under and behind the eye, and a colour-"
                  "interpolated triangle with a corner behind the eye: both clipped at the "
                  "near plane, the triangle's colours perspective-correct to the bottom edge.",
-                 ("clip-near", "clip-w", "perspective-interpolation"), SIZE, SIZE, calls,
+                 ("clip-near", "clip-w", "perspective-interpolation"), SIZE, SIZE, tuple(calls),
                  meshes={"floor": checkered_floor(16, 16.0), "behind": behind})
 
 
@@ -206,6 +206,6 @@ def clip_guard_band() -> Scene:
                  "Two triangles a million pixels across, clipped to the guard band, share "
                  "an edge on the diagonal y = x + 7 through pixel centres, added ONE+ONE: "
                  "orange below, blue above, no grey or black pixel on the diagonal.",
-                 ("guard-band", "shared-edge", "fill-rule"), SIZE, SIZE, calls,
+                 ("guard-band", "shared-edge", "fill-rule"), SIZE, SIZE, tuple(calls),
                  meshes={"huge-lower": flat_triangles([lower]),
                          "huge-upper": flat_triangles([upper])})
