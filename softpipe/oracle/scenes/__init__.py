@@ -28,4 +28,4 @@ def all_scenes() -> list[Scene]:
 
 
 from . import reflection  # noqa: E402, F401, I001  (each module registers its scenes)
-from . import fragment_ops, listings, rasterization  # noqa: E402, F401
+from . import fragment_ops, listings, rasterization, shadows  # noqa: E402, F401
