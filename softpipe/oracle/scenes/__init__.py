@@ -27,4 +27,10 @@ def all_scenes() -> list[Scene]:
     return [make() for make in SCENES.values()]
 
 
-from . import reflection  # noqa: E402, F401  (each module registers its scenes)
+from . import (  # noqa: E402, F401  (each module registers its scenes)
+    bump,
+    environment_maps,
+    mipmaps,
+    reflection,
+    refraction,
+)
