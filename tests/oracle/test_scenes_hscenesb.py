@@ -13,6 +13,7 @@ import pytest
 from softpipe.oracle.bundle import export_scene, load_scene
 from softpipe.oracle.replay import render
 from softpipe.oracle.scenes import SCENES, bump, environment_maps, mipmaps, refraction
+from tests.conftest import require_gl
 
 MODULES = ("environment_maps", "mipmaps", "refraction", "bump")
 NAMES = [name for name, make in SCENES.items() if make.__module__.rsplit(".", 1)[-1] in MODULES]
@@ -320,3 +321,19 @@ def test_bump_wall_is_the_normal_map_lit(name, tolerance):
     hit, expected = bump_expected("exact" in name, "specular" in name)
     assert hit.sum() > 3000
     assert agreeing(picture(name), expected, hit, tolerance) > 0.9
+
+
+GL_DIFFERING = {"mip-floor-nearest": 250, "mip-floor-linear": 10}
+"""Pixels beyond 2/255 allowed on llvmpipe (measured 164 and 5): where lambda crosses a
+level boundary (NEAREST_MIPMAP_NEAREST) or moves the trilinear blend, llvmpipe's
+approximate log2 (GL 4.6 8.14.1 lets the scale factor be approximated) picks another
+level; every other scene agrees to 1/255."""
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_gl_twin_draws_the_same_picture(name):
+    require_gl()
+    from softpipe.gl import GLDevice
+    ours = render(SCENES[name]()).rgb8.astype(int)
+    theirs = render(SCENES[name](), device=GLDevice).rgb8.astype(int)
+    assert (np.abs(ours - theirs).max(-1) > 2).sum() <= GL_DIFFERING.get(name, 0)
