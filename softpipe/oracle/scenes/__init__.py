@@ -27,5 +27,8 @@ def all_scenes() -> list[Scene]:
     return [make() for make in SCENES.values()]
 
 
-from . import reflection  # noqa: E402, F401, I001  (each module registers its scenes)
-from . import fragment_ops, listings, rasterization, shadows  # noqa: E402, F401
+# each module registers its scenes; the suite's order: the GL rules, then the techniques,
+# then the lecture's listings
+from . import rasterization, fragment_ops  # noqa: E402, F401, I001
+from . import reflection, environment_maps, mipmaps, refraction, bump  # noqa: E402, F401, I001
+from . import shadows, listings  # noqa: E402, F401, I001
