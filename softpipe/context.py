@@ -38,6 +38,7 @@ from .pipeline.framebuffer import framebuffer_bytes, physical_memory
 from .pipeline.samples import SAMPLE_COUNTS
 from .pipeline.trace import PixelHistory, PixelTrace
 from .programs.fixed_function import FIXED_FUNCTION
+from .programs.glsl import GLSLProgram
 from .programs.program import Program
 from .state import CLEAR_VALUES, FragmentOps, Lighting, Rasterization
 from .textures.preview import png_bytes
@@ -477,7 +478,7 @@ class Context:
                 "modelViewProj": model_view_proj, "normalMatrix": normal_matrix,
                 "color": self._current_color.copy(), "lighting": self.lighting.snapshot()}
 
-    def draw(self, mesh, program: Program | None = None,
+    def draw(self, mesh, program: Program | GLSLProgram | None = None,
              uniforms: Mapping[str, object] | None = None,
              textures: Mapping[str, object] | None = None, *, label: str | None = None) -> None:
         """Draw the triangles of ``mesh`` with the current state (glDrawElements).
@@ -490,8 +491,9 @@ class Context:
             A Trimesh or dict is checked and copied into a Mesh at every draw (some 20 ms at
             650k vertices); make the Mesh once with :func:`softpipe.as_mesh` to draw it
             again and again.
-        program : softpipe.Program, optional
+        program : softpipe.Program or softpipe.gl.GLSLProgram, optional
             None is the fixed-function pipeline (GL 1.x lighting, or the current colour).
+            A bare GLSLProgram draws on the GL device only.
         uniforms : mapping of str to scalar or array, optional
             For the vertex program, beside the built-in ones (:meth:`builtin_uniforms`);
             the fragment program gets those it declares, of the shapes it declares.

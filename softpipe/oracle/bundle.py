@@ -89,7 +89,8 @@ def write_manifest(folder: Path, entries: list[dict[str, Any]]) -> None:
 
 def _write_mesh(mesh: Mesh, folder: Path, name: str) -> str:
     path = f"meshes/{name}.npz"
-    arrays = {key: getattr(mesh, key) for key in MESH_ARRAYS if getattr(mesh, key) is not None}
+    arrays: dict[str, Any] = {key: getattr(mesh, key) for key in MESH_ARRAYS
+                              if getattr(mesh, key) is not None}
     np.savez(folder / path, **arrays)
     return path
 
@@ -99,7 +100,8 @@ def _write_texture(texture: Texture2D | CubeMap, folder: Path, name: str) -> dic
     first), every mip level softpipe reads, and the sampler state by enumerant name."""
     path = f"textures/{name}.npz"
     levels = texture.levels
-    np.savez(folder / path, **{f"level{k}": level for k, level in enumerate(levels)})
+    arrays: dict[str, Any] = {f"level{k}": level for k, level in enumerate(levels)}
+    np.savez(folder / path, **arrays)
     return {"file": path, "kind": "cube" if isinstance(texture, CubeMap) else "2d",
             "levels": len(levels), "wrap_s": enum_name(texture.wrap_s),
             "wrap_t": enum_name(texture.wrap_t), "min_filter": enum_name(texture.min_filter),

@@ -40,8 +40,7 @@ def render(scene: Scene, device: Callable | None = None,
     resolved state there)."""
     chosen: dict[str, Program | GLSLProgram] = dict(build_programs(scene))
     chosen.update(programs or {})
-    ctx = sp.Context(scene.width, scene.height, samples=scene.samples,
-                     **({} if device is None else {"device": device}))
+    ctx = sp.Context(scene.width, scene.height, samples=scene.samples, device=device)
     try:
         for index, (name, *arguments) in enumerate(scene.calls):
             if name == "draw":

@@ -95,7 +95,7 @@ class Scene:
     probes: tuple[str, ...]
     width: int
     height: int
-    calls: tuple[tuple, ...]
+    calls: Sequence[tuple]
     meshes: Mapping[str, Mesh] = field(default_factory=dict)
     textures: Mapping[str, Texture2D | CubeMap] = field(default_factory=dict)
     programs: Mapping[str, ProgramSpec] = field(default_factory=dict)

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..fork_safety import check_not_forked
 from ..mesh import Mesh
+from ..programs.glsl import GLSLProgram
 from ..programs.program import Program
 from ..state import ClearValues
 from .draw import DrawState, run_clear, run_draw
@@ -58,7 +59,7 @@ class Device(Protocol):
     def clear(self, mask: int, values: ClearValues, state: DrawState,
               trace: PixelTrace | None = None) -> None: ...
 
-    def draw(self, mesh: Mesh, program: Program, uniforms: Mapping[str, object],
+    def draw(self, mesh: Mesh, program: Program | GLSLProgram, uniforms: Mapping[str, object],
              textures: Mapping[str, object] | None, state: DrawState,
              trace: PixelTrace | None = None, label: str | None = None) -> None: ...
 
@@ -91,9 +92,13 @@ class RasterDevice:
               trace: PixelTrace | None = None) -> None:
         run_clear(self.framebuffer, mask, values, state, trace)
 
-    def draw(self, mesh: Mesh, program: Program, uniforms: Mapping[str, object],
+    def draw(self, mesh: Mesh, program: Program | GLSLProgram, uniforms: Mapping[str, object],
              textures: Mapping[str, object] | None, state: DrawState,
              trace: PixelTrace | None = None, label: str | None = None) -> None:
+        if isinstance(program, GLSLProgram):
+            raise TypeError("program: a bare GLSLProgram draws on the GL device only "
+                            "(sp.Context(..., device=softpipe.gl.GLDevice)); softpipe's "
+                            "pipeline needs a softpipe.Program")
         if not isinstance(program, Program):
             raise TypeError(f"program: expected a softpipe.Program, got {type(program).__name__}")
         check_not_forked()
