@@ -16,13 +16,16 @@ OVERVIEW = """\
 softpipe: a software rasterizer that follows OpenGL's rules, for learning and checking
 the classic real-time rendering techniques. Each command below also runs alone:
 python -m softpipe.demo (softpipe-demo), python -m softpipe.report (softpipe-report),
-python -m softpipe.bench (softpipe-bench); COMMAND --help gives its options."""
+python -m softpipe.bench (softpipe-bench), python -m softpipe.oracle (softpipe-oracle);
+COMMAND --help gives its options."""
 
 FORWARDED = {
     "demo": ("softpipe.demo", "render a demo image or animation (demo list names them)"),
     "report": ("softpipe.report.__main__",
                "time and score every technique's variants against ray-traced references"),
     "bench": ("softpipe.bench", "speed per pipeline stage, against llvmpipe"),
+    "oracle": ("softpipe.oracle.__main__",
+               "the golden scenes: list, export as bundles, check a GPU variant"),
 }
 """command: (the module whose ``main(argv)`` runs it, its one-line help)."""
 
