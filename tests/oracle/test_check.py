@@ -229,3 +229,16 @@ def test_export_refuses_a_file_and_leaves_no_partial_folder(tmp_path, capsys, mo
     with pytest.raises(RuntimeError):
         main(["export", str(tmp_path / "new")])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_two_workers_give_the_verdicts_of_one(export, tmp_path, capsys):
+    images = copy_images(export, tmp_path / "images")
+    picture = iio.imread(images / f"{NAMES[0]}.png")
+    picture[50:60, 40:45] = (0, 0, 255)
+    iio.imwrite(images / f"{NAMES[0]}.png", picture)
+    runs = []
+    for workers in ("1", "2"):
+        assert main(["check", "--bundle", str(export), "--images", str(images), "--json",
+                     "--workers", workers]) == 1
+        runs.append(json.loads(capsys.readouterr().out))
+    assert runs[0] == runs[1] and runs[0]["scenes"][0]["unexplained"] == 50
