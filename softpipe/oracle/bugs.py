@@ -88,13 +88,27 @@ class SeededBug:
     def variant(self, scene: Scene) -> tuple[Scene, dict[str, GLSLProgram]] | None:
         """The scene and the programs (by name) the GL device draws for this bug, or None
         where the bug does not apply to ``scene``."""
-        twins = {name: spec.build().glsl for name, spec in scene.programs.items()}
+        twins = glsl_twins(scene)
         if self.transform is not None:
             mutated = self.transform(scene)
             return None if mutated is None else (mutated, twins)
-        changed = {name: self.mutated_shaders(twins[name]) for name in scene.program_names()}
-        changed = {name: shaders for name, shaders in changed.items() if shaders is not None}
+        changed = {}
+        for name in scene.program_names():
+            shaders = self.mutated_shaders(twins[name])
+            if shaders is not None:
+                changed[name] = shaders
         return (scene, {**twins, **changed}) if changed else None
+
+
+def glsl_twins(scene: Scene) -> dict[str, GLSLProgram]:
+    """Every program of ``scene`` as its GLSL twin (each lecture program has one)."""
+    twins = {}
+    for name, spec in scene.programs.items():
+        shaders = spec.build().glsl
+        if shaders is None:
+            raise ValueError(f"{scene.name}: program {name!r} has no GLSL twin")
+        twins[name] = shaders
+    return twins
 
 
 # -- the scene transforms --------------------------------------------------------------
