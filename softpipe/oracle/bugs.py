@@ -28,12 +28,10 @@ import numpy as np
 from softpipe.programs.glsl import CG_LIBRARY, GLSLProgram
 from softpipe.textures import CubeMap
 
+from .classify import Envelopes, Verdict, classify, envelopes
 from .replay import render
 from .scene import Scene
 from .scenes import all_scenes
-
-TOLERANCE = 2
-"""A channel differs when it is more than 2/255 off (docs/oracle.md's check)."""
 
 STAGES = ("vertex", "fragment")
 
@@ -242,45 +240,20 @@ BUGS: tuple[SeededBug, ...] = (
 # -- running the catalogue --------------------------------------------------------------
 
 @dataclass(frozen=True)
-class SceneResult:
-    """One bug on one scene: the pixels differing by more than the tolerance, the
-    unexplained ones, the scene's budget of unexplained pixels, and whether it failed."""
-
-    scene: str
-    differing: int
-    unexplained: int
-    allowed: int
-    failed: bool
-
-
-@dataclass(frozen=True)
 class BugResult:
-    """One bug over the suite: a result per scene it applies to."""
+    """One bug over the suite: the check's verdict on each scene it applies to."""
 
     bug: str
-    scenes: tuple[SceneResult, ...] = field(default_factory=tuple)
+    scenes: tuple[Verdict, ...] = field(default_factory=tuple)
 
     @property
     def caught(self) -> bool:
-        return any(result.failed for result in self.scenes)
+        return any(not verdict.passed for verdict in self.scenes)
 
     @property
-    def worst(self) -> SceneResult | None:
+    def worst(self) -> Verdict | None:
         """The scene with the most unexplained pixels (the first of ties)."""
         return max(self.scenes, key=lambda result: result.unexplained, default=None)
-
-
-def allowed_pixels(scene: Scene) -> int:
-    """The unexplained pixels a scene may have: max(0, floor(5e-4 W H)) (docs/oracle.md)."""
-    return max(0, int(5e-4 * scene.width * scene.height))
-
-
-def compare(scene: Scene, reference: np.ndarray, variant: np.ndarray) -> SceneResult:
-    """The variant's RGB8 against the reference's: differing pixels, all unexplained."""
-    differing = int((np.abs(reference.astype(np.int16) - variant).max(axis=-1)
-                     > TOLERANCE).sum())
-    allowed = allowed_pixels(scene)
-    return SceneResult(scene.name, differing, differing, allowed, differing > allowed)
 
 
 def run_bugs(bugs: Sequence[SeededBug] = BUGS, scenes: Sequence[Scene] | None = None,
@@ -288,11 +261,12 @@ def run_bugs(bugs: Sequence[SeededBug] = BUGS, scenes: Sequence[Scene] | None = 
              | None = None) -> list[BugResult]:
     """Every bug on every scene it applies to (default: the whole suite), each variant
     drawn on the GL device; ``on_variant(bug, scene, reference, variant)`` sees each
-    pair of RGB8 images."""
+    pair of RGB8 images. Each scene's reference and envelopes are rendered once, on
+    softpipe, and shared by the bugs."""
     from softpipe.gl import GLDevice
 
     scenes = all_scenes() if scenes is None else list(scenes)
-    references: dict[str, np.ndarray] = {}
+    references: dict[str, tuple[np.ndarray, Envelopes]] = {}
     results = []
     for bug in bugs:
         per_scene = []
@@ -301,12 +275,13 @@ def run_bugs(bugs: Sequence[SeededBug] = BUGS, scenes: Sequence[Scene] | None = 
             if variant is None:
                 continue
             if scene.name not in references:
-                references[scene.name] = render(scene).rgb8
+                references[scene.name] = render(scene).rgb8, envelopes(scene)
+            reference, envelope = references[scene.name]
             mutated, programs = variant
             image = render(mutated, device=GLDevice, programs=programs).rgb8
-            per_scene.append(compare(scene, references[scene.name], image))
+            per_scene.append(classify(reference, image, envelope))
             if on_variant is not None:
-                on_variant(bug, scene, references[scene.name], image)
+                on_variant(bug, scene, reference, image)
         results.append(BugResult(bug.name, tuple(per_scene)))
     return results
 
@@ -328,9 +303,9 @@ def table(results: Sequence[BugResult]) -> str:
             "|---|---:|---:|---|---:|"]
     for result in results:
         worst = result.worst
-        failed = sum(scene.failed for scene in result.scenes)
+        failed = sum(not verdict.passed for verdict in result.scenes)
         where, count = ("-", "-") if worst is None else (
-            worst.scene, f"{worst.unexplained} (budget {worst.allowed})")
+            worst.scene, f"{worst.unexplained} (budget {worst.budget})")
         rows.append(f"| {result.bug} | {len(result.scenes)} | {failed} | {where} | {count} |")
     return "\n".join(rows)
 
@@ -338,7 +313,7 @@ def table(results: Sequence[BugResult]) -> str:
 def as_json(results: Sequence[BugResult]) -> dict:
     return {"summary": summary_line(results),
             "bugs": [{"bug": result.bug, "caught": result.caught,
-                      "scenes": [dataclasses.asdict(scene) for scene in result.scenes]}
+                      "scenes": [verdict.as_dict() for verdict in result.scenes]}
                      for result in results]}
 
 
