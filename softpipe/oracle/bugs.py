@@ -332,18 +332,19 @@ def add_bugs_command(commands) -> None:
                         help="print the results as JSON on stdout instead of the table")
     parser.add_argument("--bugs", nargs="+", metavar="NAME", choices=[b.name for b in BUGS],
                         help="only these bugs")
-    parser.set_defaults(run=run_bugs_command, parser=parser)
 
 
-def run_bugs_command(args: argparse.Namespace) -> int:
+def run_bugs_command(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """``bugs``: the table and summary line (or ``--json``); exit 0 when every bug is
+    caught, 1 when one is missed, 2 (before any work) for an ``--out`` that cannot be
+    written."""
     from softpipe.cli import check_folder, replaced_at_end
     from softpipe.textures.preview import png_bytes
 
-    parser: argparse.ArgumentParser = args.parser
     if args.out is not None:
         if args.out.exists() and not args.out.is_dir():
             parser.error(f"--out {args.out}: is a file; give a folder")
-        check_folder(parser, "--out", args.out.parent if not args.out.exists() else args.out)
+        check_folder(parser, "--out", args.out if args.out.exists() else args.out.absolute().parent)
     bugs = [bug for bug in BUGS if args.bugs is None or bug.name in args.bugs]
     images: dict[tuple[str, str], tuple[np.ndarray, np.ndarray]] = {}
     results = run_bugs(bugs, on_variant=lambda bug, scene, reference, variant:

@@ -118,3 +118,24 @@ def test_the_stencil_transform_writes_on_stencil_fail_instead():
     mutated = bugs.BUGS[NAMES.index("stencil-op-wrong")].transform(scene)
     assert mutated.calls[:2] == (("stencil_op", "KEEP", "KEEP", "KEEP"),
                                  ("stencil_op", "ZERO", "KEEP", "KEEP"))
+
+
+# -- the command ------------------------------------------------------------------------
+
+def test_bugs_command_prints_json_and_exits_0_when_its_bugs_are_caught(capsys, tmp_path):
+    import json
+
+    from softpipe.oracle.__main__ import main
+    require_gl()
+    assert main(["bugs", "--json", "--bugs", "srgb-linear", "--out", str(tmp_path)]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["summary"].startswith("caught 1 of 1 seeded bugs (100%): srgb-linear")
+    assert (tmp_path / "bugs.md").read_text().startswith("caught 1 of 1")
+    assert len(list(tmp_path.glob("srgb-linear.*.png"))) == 2
+
+
+def test_bugs_command_refuses_an_out_that_is_a_file(capsys, tmp_path):
+    from softpipe.oracle.__main__ import main
+    from tests.conftest import refused
+    (tmp_path / "file").write_text("")
+    refused(main, ["bugs", "--out", str(tmp_path / "file")], capsys, "--out", "is a file")
