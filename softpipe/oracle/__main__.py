@@ -7,6 +7,8 @@ its export as portable bundles, and the check of a variant against softpipe's re
                              classify each differing pixel of the variant's images;
                              exit 0 when every scene passes, 1 when one fails or has no
                              image, 2 for bad input (one line, before any work)
+  bugs                       the seeded-bug catalogue: every bug on every scene it
+                             applies to; exit 0 when every bug is caught
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from softpipe.cli import check_folder, parser_for
 from softpipe.parallel import WorkerError, add_executor_arguments, executor_from_args
 from softpipe.programs.glsl import GLSLProgram
 
+from .bugs import add_bugs_command, run_bugs_command
 from .bundle import BundleError, export_scene, load_scene, read_variant_image, write_manifest
 from .check import CheckTask, run_check
 from .report import check_summary, scene_line, write_report
@@ -56,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="write report.md, report.html and the pictures there")
     check.add_argument("--json", action="store_true", help="the verdicts as JSON on stdout")
     add_executor_arguments(check)
+    add_bugs_command(commands)
     return parser
 
 
@@ -68,6 +72,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.command == "export":
         return run_export(parser, args)
+    if args.command == "bugs":
+        return run_bugs_command(parser, args)
     return run_check_command(parser, args)
 
 
