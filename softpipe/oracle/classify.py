@@ -18,7 +18,11 @@ class, in :data:`CLASSES` order, whose envelope holds it:
 4. ``tir``: ``etaRatio`` scaled by 1 +- 1e-5 (the TIR boundary);
 5. ``mip-level``: every mipmapped texture's LOD bias at +-0.06 (GL 4.6 section 8.14.1;
    llvmpipe's log2 is up to 0.044 off);
-6. ``unexplained``: the rest.
+6. ``undefined``: where a refracting program looks up its cube map with T = 0 (total
+   internal reflection: Cg's ``refract`` returns the zero vector, whose cube face GL
+   leaves undefined): the pixels that change when the texels softpipe reads for the zero
+   vector are set to 0 and to 1; any value is allowed there;
+7. ``unexplained``: the rest.
 
 A scene **passes** when its unexplained pixels are at most :func:`budget`:
 ``max(0, floor(5e-4 W H))``.
@@ -50,7 +54,8 @@ LOD_BIAS = 0.06
 UNEXPLAINED_FRACTION = 5e-4
 """A scene fails when more than this share of its pixels is unexplained."""
 
-CLASSES = ("coverage", "silhouette", "lookup-tie", "tir", "mip-level", "unexplained")
+CLASSES = ("coverage", "silhouette", "lookup-tie", "tir", "mip-level", "undefined",
+           "unexplained")
 """The pixel classes in the order they are tried; a class map holds ``1 + index`` (0 is a
 pixel that does not differ)."""
 
@@ -93,6 +98,9 @@ def perturbations(scene: Scene) -> dict[str, list[Scene]]:
     if perturb.mipmapped_textures(scene) and perturb.lod_bias_supported():
         classes["mip-level"] = [perturb.with_lod_bias(scene, sign * LOD_BIAS)
                                 for sign in (-1.0, 1.0)]
+    if perturb.refracted_cube_maps(scene):
+        classes["undefined"] = [perturb.with_marked_zero_lookup(scene, value)
+                                for value in (0.0, 1.0)]
     return classes
 
 
@@ -113,6 +121,10 @@ def envelopes(scene: Scene, draw: Callable[[Scene], Rendering] = render) -> Enve
             if name == "coverage":
                 assert rendering.coverage is not None
                 changed |= rendering.coverage != reference.coverage
+        if name == "undefined":                   # any value where the lookup changed
+            marked = (low != reference.rgb8) | (high != reference.rgb8)
+            low = np.where(marked, np.int16(-255), reference.rgb8)
+            high = np.where(marked, np.int16(2 * 255), reference.rgb8)
         bounds[name] = (low, high)
     return Envelopes(scene.name, scene.width, scene.height, bounds, changed, renders)
 

@@ -139,3 +139,33 @@ def _with_uniforms(scene: Scene, names: tuple[str, ...],
                 for key, value in uniforms.items()}})
         calls.append(call)
     return dataclasses.replace(scene, calls=tuple(calls))
+
+
+REFRACTING = ("refraction_program", "dispersion_program")
+"""The program factories whose T is Cg's ``refract``: the zero vector under total
+internal reflection, a cube lookup GL leaves undefined."""
+
+
+def refracted_cube_maps(scene: Scene) -> list[str]:
+    """The cube maps that a refracting program of ``scene`` looks up (its T may be 0)."""
+    refracting = {name for name, spec in scene.programs.items() if spec.factory in REFRACTING}
+    return sorted({texture for draw in scene.draws if draw.get("program") in refracting
+                   for texture in draw.get("textures", {}).values()
+                   if isinstance(scene.textures[texture], CubeMap)})
+
+
+def with_marked_zero_lookup(scene: Scene, value: float) -> Scene:
+    """``scene`` with the texels that the zero vector reads in softpipe (+Z's centre:
+    ``softpipe.textures.sampling.cube_face``; the 2 x 2 centre texels, 1 x 1 or more for
+    an odd side) set to ``value`` in every refracted cube map, at every mip level. The
+    pixels that change read the zero vector (or a direction within a texel of +Z)."""
+    textures: dict[str, Texture2D | CubeMap] = dict(scene.textures)
+    for name in refracted_cube_maps(scene):
+        texture = textures[name]
+        assert isinstance(texture, CubeMap)
+        faces = texture.faces.copy()
+        centre = slice((texture.size - 1) // 2, texture.size // 2 + 1)
+        faces[4, centre, centre, :3] = value
+        textures[name] = CubeMap(faces, texture.min_filter, texture.mag_filter,
+                                 texture.seamless)
+    return dataclasses.replace(scene, textures=textures)

@@ -23,6 +23,7 @@ CLASS_COLOURS = np.array([
     (80, 200, 60),        # lookup-tie
     (230, 200, 0),        # tir
     (240, 130, 0),        # mip-level
+    (150, 150, 150),      # undefined
     (255, 0, 255),        # unexplained
 ], dtype=np.uint8)
 """A class map's colour for 0 (same) and each class of :data:`CLASSES`, in order."""
