@@ -34,16 +34,19 @@ class CubeMap(Sampled):
     min_filter : NEAREST, LINEAR or a *_MIPMAP_* filter (then a mip chain is built)
     mag_filter : NEAREST or LINEAR
     seamless : GL_TEXTURE_CUBE_MAP_SEAMLESS: LINEAR filtering across face edges
+    lod_bias : GL_TEXTURE_LOD_BIAS, as for :class:`Texture2D`: added to lambda of every
+        lookup (``texture_cube``'s lambda 0 and ``texture_cube_lod``'s lod alike)
 
     Attributes
     ----------
     size : int, the side of level 0's faces
+    lod_bias : float, the bias applied (read-only)
     faces : (6, N, N, 4) float32, level 0 (a view of the store)
     levels : list of (6, n, n, 4) float32 views, level 0 first
     """
 
     def __init__(self, faces: ArrayLike | Sequence[ArrayLike], min_filter: int = LINEAR,
-                 mag_filter: int = LINEAR, seamless: bool = False):
+                 mag_filter: int = LINEAR, seamless: bool = False, lod_bias: float = 0.0):
         seamless = boolean("seamless", seamless)
         if isinstance(faces, np.ndarray):
             base = texel_image("faces", faces, faces=True)
@@ -65,7 +68,8 @@ class CubeMap(Sampled):
                              f"{base.shape[1]}x{base.shape[2]}")
         self.size = base.shape[1]
         self.seamless = seamless
-        super().__init__(base, CLAMP_TO_EDGE, CLAMP_TO_EDGE, min_filter, mag_filter, seamless)
+        super().__init__(base, CLAMP_TO_EDGE, CLAMP_TO_EDGE, min_filter, mag_filter, seamless,
+                         lod_bias)
 
     @property
     def faces(self) -> np.ndarray:
@@ -82,7 +86,8 @@ class CubeMap(Sampled):
         Parameters
         ----------
         directions : (N, 3) floats, any length (the zero vector, NaN, inf allowed)
-        lod : None (lambda 0: level 0, magnification filter), a float or (N,) floats
+        lod : None (lambda_base 0: level 0 with the magnification filter, unless
+            ``lod_bias`` moves lambda), a float or (N,) floats; ``lod_bias`` is added
 
         Returns
         -------

@@ -40,7 +40,7 @@ def texture_latlong(sampler, rx, ry, rz):
 
     Parameters
     ----------
-    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (6,) int64)
         The :meth:`~softpipe.textures.Texture2D.sampler` tuple of a lat-long map
         (:func:`softpipe.textures.latlong_texture`).
     rx, ry, rz : float

@@ -8,9 +8,11 @@ and :meth:`CubeMap.sampler` return (views of the texture's one store, never copi
 - ``levels`` : (L, 3) int64, per mip level ``(offset, height, width)``: the texel (i, j)
   of face f (0 for a 2D texture) of level k is ``texels[offset + (f h + j) w + i]``,
   row j at t = (j + 0.5) / h, so row 0 is t = 0 (the first row given to glTexImage2D);
-- ``params`` : (5,) int64, ``(wrap_s, wrap_t, min_filter, mag_filter, seamless)``, the
-  first four as GL enums, ``seamless`` 1 for a cube map with
-  GL_TEXTURE_CUBE_MAP_SEAMLESS (8.13.1), else 0.
+- ``params`` : (6,) int64, ``(wrap_s, wrap_t, min_filter, mag_filter, seamless,
+  lod_bias)``, the first four as GL enums, ``seamless`` 1 for a cube map with
+  GL_TEXTURE_CUBE_MAP_SEAMLESS (8.13.1), else 0, ``lod_bias`` GL_TEXTURE_LOD_BIAS in
+  units of :data:`LOD_BIAS_UNIT` (fixed point: the tuple stays all int64, and
+  ``n * 2^-32`` is exact in float64).
 
 2D textures and cube maps share the type, so one compiled fragment loop serves both.
 
@@ -21,7 +23,11 @@ The rules (``u = s w``, ``v = t h``):
   ``tau = (1-alpha)(1-beta) t00 + alpha (1-beta) t10 + (1-alpha) beta t01 + alpha beta t11``.
 - wrap (table 8.20): REPEAT ``i mod size``; CLAMP_TO_EDGE ``clamp(i, 0, size-1)``;
   MIRRORED_REPEAT ``(size-1) - mirror((i mod 2 size) - size)``.
-- lambda (8.14.1): ``log2(rho)``, ``rho = max(|d(u, v)/dx|, |d(u, v)/dy|)`` at level 0;
+- lambda (8.14.1): ``lambda_base + lod_bias``, ``lambda_base = log2(rho)``,
+  ``rho = max(|d(u, v)/dx|, |d(u, v)/dy|)`` at level 0, or the ``lod`` of textureLod
+  (which the texture's bias is added to as well: GLSL's textureLod gives lambda_base);
+  the bias is the texture object's only (no shader bias), within
+  +-MAX_TEXTURE_LOD_BIAS by construction, so GL's clamp of the bias is a no-op;
   magnification when ``lambda <= c`` with ``c = 1/2`` for a LINEAR magnification filter
   and a NEAREST_MIPMAP_* minification filter, else ``c = 0`` (8.15);
   ``*_MIPMAP_NEAREST``: level ``d = ceil(lambda + 1/2) - 1`` (0 for lambda <= 1/2);
@@ -73,8 +79,11 @@ from ..constants import (
     REPEAT,
 )
 
-WRAP_S, WRAP_T, MIN_FILTER, MAG_FILTER, SEAMLESS = range(5)
+WRAP_S, WRAP_T, MIN_FILTER, MAG_FILTER, SEAMLESS, LOD_BIAS = range(6)
 """Positions in a sampler's ``params``."""
+
+LOD_BIAS_UNIT = 2.0 ** -32
+"""The fixed-point unit of ``params[LOD_BIAS]``: the bias is ``params[LOD_BIAS] * 2^-32``."""
 
 _HUGE = 1e300
 _MAX_LOD = 1000.0
@@ -205,10 +214,13 @@ def level_choice(params, n_levels, lod):
 
 @njit(cache=True, inline='always', error_model="numpy")
 def sample_face(sampler, face, s, t, lod):
-    """Filter one face of a sampler at lambda ``lod`` (GL 4.6 8.14-8.15). The common case,
-    one level filtered without crossing faces, is inlined into the caller; a blend of two
-    levels and seamless cube filtering are a call to :func:`blend_levels`."""
-    level0, level1, fraction, linear = level_choice(sampler[2], sampler[1].shape[0], lod)
+    """Filter one face of a sampler at lambda_base ``lod`` plus the texture's
+    GL_TEXTURE_LOD_BIAS (GL 4.6 eq. 8.6, 8.14-8.15). The common case, one level filtered
+    without crossing faces, is inlined into the caller; a blend of two levels and
+    seamless cube filtering are a call to :func:`blend_levels`."""
+    params = sampler[2]
+    lod = lod + params[LOD_BIAS] * LOD_BIAS_UNIT
+    level0, level1, fraction, linear = level_choice(params, sampler[1].shape[0], lod)
     if fraction == 0.0 and not (linear and sampler[2][SEAMLESS]):
         return sample_level(sampler, face, level0, s, t, linear)
     return blend_levels(sampler, face, level0, level1, fraction, s, t, linear)
@@ -248,12 +260,13 @@ def scale_factor(s_dx, t_dx, s_dy, t_dy, width, height):
 @njit(cache=True, inline='always', error_model="numpy")
 def texture_2d(sampler, s, t, s_dx, t_dx, s_dy, t_dy):
     """GLSL ``texture(sampler2D, vec2(s, t))`` given the coordinates' screen-space
-    derivatives (a fragment program's ``uv_dx``, ``uv_dy``): lambda from them at level 0,
-    then GL's magnification/minification rules.
+    derivatives (a fragment program's ``uv_dx``, ``uv_dy``): lambda_base from them at
+    level 0, plus the texture's ``lod_bias``, then GL's magnification/minification
+    rules.
 
     Parameters
     ----------
-    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (6,) int64)
         A texture's :meth:`~softpipe.textures.Texture2D.sampler` tuple (module docstring).
     s, t : float
         Texture coordinates (any value: NaN and inf are defined, module docstring).
@@ -277,13 +290,13 @@ def texture_2d_lod(sampler, s, t, lod):
 
     Parameters
     ----------
-    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (6,) int64)
         A texture's :meth:`~softpipe.textures.Texture2D.sampler` tuple (module docstring).
     s, t : float
         Texture coordinates.
     lod : float
-        lambda; at or below the switch-over c (module docstring), or NaN, level 0 is
-        magnified.
+        lambda_base (the texture's ``lod_bias`` is added); lambda at or below the
+        switch-over c (module docstring), or NaN, magnifies level 0.
 
     Returns
     -------
@@ -413,12 +426,12 @@ def texture_cube_lod(sampler, rx, ry, rz, lod):
 
     Parameters
     ----------
-    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (6,) int64)
         A :meth:`~softpipe.textures.CubeMap.sampler` tuple.
     rx, ry, rz : float
         The direction, any length (the zero vector reads +Z's centre).
     lod : float
-        lambda.
+        lambda_base (the texture's ``lod_bias`` is added).
 
     Returns
     -------
@@ -431,11 +444,12 @@ def texture_cube_lod(sampler, rx, ry, rz, lod):
 @njit(cache=True, inline='always', error_model="numpy")
 def texture_cube(sampler, rx, ry, rz):
     """GLSL ``textureLod(samplerCube, r, 0.0)``: level 0 with the magnification filter
-    (lambda = 0), the lookup of the lecture's texCUBE.
+    (lambda = 0, or the texture's ``lod_bias`` where it has one), the lookup of the
+    lecture's texCUBE.
 
     Parameters
     ----------
-    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (6,) int64)
         A :meth:`~softpipe.textures.CubeMap.sampler` tuple.
     rx, ry, rz : float
         The direction, any length (the zero vector reads +Z's centre).

@@ -53,7 +53,7 @@ def texture_sphere_map(sampler, rx, ry, rz):
 
     Parameters
     ----------
-    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (5,) int64)
+    sampler : (texels (T, 4) float32, levels (L, 3) int64, params (6,) int64)
         The :meth:`~softpipe.textures.Texture2D.sampler` tuple of a sphere map.
     rx, ry, rz : float
         The direction in the sphere map's (eye) space, any length.

@@ -35,8 +35,8 @@ from ..constants import (
     REPEAT,
     WRAP_MODES,
 )
-from ..validation import enum, real_array
-from .sampling import cube_face, sample_face
+from ..validation import enum, finite_scalar, real_array
+from .sampling import LOD_BIAS, LOD_BIAS_UNIT, cube_face, sample_face
 
 MIPMAPPED = tuple(f for f in MIN_FILTERS if f not in (NEAREST, LINEAR))
 """The minification filters that read mip levels."""
@@ -44,6 +44,22 @@ MIPMAPPED = tuple(f for f in MIN_FILTERS if f not in (NEAREST, LINEAR))
 MAX_TEXTURE_SIZE = 16384
 """GL_MAX_TEXTURE_SIZE (and GL_MAX_CUBE_MAP_TEXTURE_SIZE): the largest side of a
 texture, as of the framebuffer (a 16384 x 16384 RGBA float32 level is 4 GiB)."""
+
+MAX_TEXTURE_LOD_BIAS = 16.0
+"""GL_MAX_TEXTURE_LOD_BIAS: the largest |lod_bias| a texture takes. GL requires at least
+2.0; 16 is llvmpipe's (Mesa 22.3), so the GL twin applies any bias softpipe takes
+unclamped."""
+
+
+def lod_bias_units(value) -> int:
+    """GL_TEXTURE_LOD_BIAS ``value``, checked (a finite real, |value| <=
+    :data:`MAX_TEXTURE_LOD_BIAS`), as the nearest whole number of
+    :data:`~softpipe.textures.sampling.LOD_BIAS_UNIT` (2^-32): the sampler's fixed point."""
+    bias = finite_scalar("lod_bias", value)
+    if abs(bias) > MAX_TEXTURE_LOD_BIAS:
+        raise ValueError(f"lod_bias: must be within +-{MAX_TEXTURE_LOD_BIAS:g} "
+                         f"(MAX_TEXTURE_LOD_BIAS), got {bias}")
+    return round(bias / LOD_BIAS_UNIT)
 
 
 def texel_image(name: str, image, faces: bool = False) -> np.ndarray:
@@ -134,15 +150,21 @@ class Sampled:
     first use), the GL sampler state and the tuple fragment programs receive."""
 
     def __init__(self, base: np.ndarray, wrap_s: int, wrap_t: int, min_filter: int,
-                 mag_filter: int, seamless: bool):
+                 mag_filter: int, seamless: bool, lod_bias: float):
         self.min_filter = enum("min_filter", min_filter, MIN_FILTERS)
         self.mag_filter = enum("mag_filter", mag_filter, MAG_FILTERS)
         self.wrap_s = enum("wrap_s", wrap_s, WRAP_MODES)
         self.wrap_t = enum("wrap_t", wrap_t, WRAP_MODES)
         self._params = np.array([self.wrap_s, self.wrap_t, self.min_filter, self.mag_filter,
-                                 int(seamless)], dtype=np.int64)
+                                 int(seamless), lod_bias_units(lod_bias)], dtype=np.int64)
         self._base: np.ndarray | None = base
         self._packed: tuple[np.ndarray, np.ndarray, list[np.ndarray]] | None = None
+
+    @property
+    def lod_bias(self) -> float:
+        """GL_TEXTURE_LOD_BIAS as applied: added to every lookup's lambda (GL 4.6 eq. 8.6),
+        textureLod's too. Fixed at construction (the sampler tuple holds it)."""
+        return int(self._params[LOD_BIAS]) * LOD_BIAS_UNIT
 
     @property
     def mipmapped(self) -> bool:
@@ -177,8 +199,8 @@ class Sampled:
             Every level's (and face's) texels, RGBA, packed.
         levels : (L, 3) int64
             ``(offset, height, width)`` per mip level.
-        params : (5,) int64
-            ``(wrap_s, wrap_t, min_filter, mag_filter, seamless)``.
+        params : (6,) int64
+            ``(wrap_s, wrap_t, min_filter, mag_filter, seamless, lod_bias / 2^-32)``.
         """
         store, info, _ = self._pack()
         return store, info, self._params
@@ -194,19 +216,23 @@ class Texture2D(Sampled):
     wrap_s, wrap_t : REPEAT, CLAMP_TO_EDGE or MIRRORED_REPEAT
     min_filter : NEAREST, LINEAR or one of the four *_MIPMAP_* filters
     mag_filter : NEAREST or LINEAR
+    lod_bias : GL_TEXTURE_LOD_BIAS, a finite float within +-MAX_TEXTURE_LOD_BIAS (16),
+        added to the lambda of every lookup (``texture_2d`` and ``texture_2d_lod`` alike,
+        GL 4.6 eq. 8.6), applied as the nearest multiple of 2^-32
 
     Attributes
     ----------
     width, height : int, of level 0
+    lod_bias : float, the bias applied (read-only)
     levels : list of (h, w, 4) float32, level 0 first (views of the store); the whole
         chain only with a mipmapped ``min_filter``
     """
 
     def __init__(self, image: ArrayLike, wrap_s: int = REPEAT, wrap_t: int = REPEAT,
-                 min_filter: int = LINEAR, mag_filter: int = LINEAR):
+                 min_filter: int = LINEAR, mag_filter: int = LINEAR, lod_bias: float = 0.0):
         base = texel_image("image", image)
         self.height, self.width = base.shape[:2]
-        super().__init__(base[None], wrap_s, wrap_t, min_filter, mag_filter, False)
+        super().__init__(base[None], wrap_s, wrap_t, min_filter, mag_filter, False, lod_bias)
 
     @property
     def levels(self) -> list[np.ndarray]:
@@ -219,7 +245,8 @@ class Texture2D(Sampled):
         Parameters
         ----------
         st : (N, 2) float texture coordinates (NaN and inf allowed: see sampling)
-        lod : None (lambda 0: level 0, magnification filter), a float or (N,) floats
+        lod : None (lambda_base 0: level 0 with the magnification filter, unless
+            ``lod_bias`` moves lambda), a float or (N,) floats; ``lod_bias`` is added
 
         Returns
         -------
