@@ -4,10 +4,12 @@ Each texture becomes a GL_RGBA32F texture holding exactly softpipe's float32 tex
 every mip level uploaded explicitly with glTexImage2D (GL never generates them), so
 both sample the same chain; row 0 goes first, so it is t = 0 in both. All sampler state
 is set with raw calls right before the draw (the twin's rule): filters, wrap modes
-(cube maps: CLAMP_TO_EDGE on s, t and r), base and max level, LOD range and bias at
-GL's defaults, no sampler object, and GL_TEXTURE_CUBE_MAP_SEAMLESS on exactly when a
-cube map of the draw asks for it (it is global state, so all cube maps of one draw must
-agree). The GL textures are deleted after the draw.
+(cube maps: CLAMP_TO_EDGE on s, t and r), base and max level, the LOD range at GL's
+default, GL_TEXTURE_LOD_BIAS the texture's ``lod_bias`` (glTexParameterf: float32, which
+moves a bias by at most 2^-25 relative), no sampler object, and
+GL_TEXTURE_CUBE_MAP_SEAMLESS on exactly when a cube map of the draw asks for it (it is
+global state, so all cube maps of one draw must agree). The GL textures are deleted
+after the draw.
 """
 
 from __future__ import annotations
@@ -91,7 +93,7 @@ def bind_textures(g: calls.GLFunctions, program, textures: Mapping) -> list[int]
                              (calls.TEXTURE_MAX_LEVEL, len(levels) - 1), *wraps):
             g.glTexParameteri(target, pname, value)
         for pname, value in ((calls.TEXTURE_MIN_LOD, -1000.0), (calls.TEXTURE_MAX_LOD, 1000.0),
-                             (calls.TEXTURE_LOD_BIAS, 0.0)):
+                             (calls.TEXTURE_LOD_BIAS, texture.lod_bias)):
             g.glTexParameterf(target, pname, value)
         program[uniform].value = unit
     (g.glEnable if seamless else g.glDisable)(calls.TEXTURE_CUBE_MAP_SEAMLESS)

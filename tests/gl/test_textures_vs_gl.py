@@ -293,3 +293,57 @@ def test_the_c_rule_where_llvmpipe_differs():
         else:
             np.testing.assert_allclose(ours[..., 0], 0.25)
             np.testing.assert_allclose(theirs[..., 0], 0.25)
+
+
+# -- GL_TEXTURE_LOD_BIAS ----------------------------------------------------------------
+
+@pytest.mark.parametrize("bias", [0.0, 0.5, -0.5])
+def test_receding_plane_with_a_lod_bias_matches_llvmpipe(bias):
+    """texture() with GL_TEXTURE_LOD_BIAS on the trilinear receding plane: the tolerance
+    of the unbiased plane (2/255 on >= 99% of covered pixels, 8/255 on >= 99%), and the
+    bias visibly changes both images (so neither side can ignore it)."""
+    image = pattern(64, seed=1)
+    texture = Texture2D(image, min_filter=sp.LINEAR_MIPMAP_LINEAR, lod_bias=bias)
+    ours, theirs = draw_both(receding_plane(), texture, 160, perspective=True)
+    within_2 = covered_agreement(ours, theirs)
+    print(f"bias {bias}: {100 * within_2:.2f}% of covered pixels within 2/255")
+    assert within_2 >= 0.99
+    assert covered_agreement(ours, theirs, tolerance=8) >= 0.99
+    if bias:
+        plain = Texture2D(image, min_filter=sp.LINEAR_MIPMAP_LINEAR)
+        ours_plain, theirs_plain = draw_both(receding_plane(), plain, 160, perspective=True)
+        assert covered_agreement(ours, ours_plain) < 0.9
+        assert covered_agreement(theirs, theirs_plain) < 0.9
+
+
+def test_a_lod_bias_moves_the_uniform_lambda_as_in_llvmpipe():
+    """The affine quad of lambda 1 (exact in both): lambda + bias at half-integers, read
+    back through level-coded LINEAR_MIPMAP_LINEAR, agree exactly."""
+    span = 2.0 * 32 / 64
+    mesh = quad(-1, -1, 1, 1, texcoords=np.array([[0, 0], [span, 0], [span, span],
+                                                  [0, span]]))
+    for bias in (0.5, -0.5, 1.5, 3.0):
+        texture = level_coded(sp.LINEAR_MIPMAP_LINEAR)
+        biased = Texture2D(np.zeros((64, 64)), min_filter=sp.LINEAR_MIPMAP_LINEAR,
+                           lod_bias=bias)
+        for mine, coded in zip(biased.levels, texture.levels, strict=True):
+            mine[...] = coded
+        ours, theirs = draw_both(mesh, biased, 32, perspective=False, hdr=True)
+        assert np.allclose(16 * ours[..., 0], 1.0 + bias, atol=1e-5), bias
+        assert np.allclose(16 * theirs[..., 0], 1.0 + bias, atol=1e-5), bias
+
+
+def test_cube_textureLod_adds_the_lod_bias_as_llvmpipe():
+    """textureLod's lod is lambda_base: the texture object's bias is added to it
+    (GL 4.6 8.14.1), in llvmpipe as in softpipe."""
+    directions = random_directions(2000, seed=9)
+    keep = ~near_tie(directions)
+    for bias in (0.5, -0.75):
+        cube = random_cube(16, seed=8, min_filter=sp.LINEAR_MIPMAP_LINEAR, lod_bias=bias)
+        plain = random_cube(16, seed=8, min_filter=sp.LINEAR_MIPMAP_LINEAR)
+        for lod in (0.0, 1.3, 2.6):
+            theirs = gl_cube_lookup(cube, directions, lod)
+            assert np.abs(cube.sample(directions, lod) - theirs)[keep].max() <= 2 / 255
+            assert np.abs(plain.sample(directions, lod + bias) - theirs)[keep].max() <= 2 / 255
+            if lod + bias > 0:
+                assert np.abs(plain.sample(directions, lod) - theirs)[keep].max() > 0.05
