@@ -106,7 +106,8 @@ def _write_texture(texture: Texture2D | CubeMap, folder: Path, name: str) -> dic
             "levels": len(levels), "wrap_s": enum_name(texture.wrap_s),
             "wrap_t": enum_name(texture.wrap_t), "min_filter": enum_name(texture.min_filter),
             "mag_filter": enum_name(texture.mag_filter),
-            "seamless": bool(getattr(texture, "seamless", False))}
+            "seamless": bool(getattr(texture, "seamless", False)),
+            "lod_bias": texture.lod_bias}
 
 
 def _write_programs(scene: Scene, folder: Path) -> dict[str, Any]:
@@ -155,7 +156,9 @@ def load_scene(folder: Path) -> tuple[Scene, Rendering]:
 
 def _texture(folder: Path, entry: dict, label: str) -> Texture2D | CubeMap:
     level0 = _read_npz(folder / entry["file"], label)["level0"]
-    filters = {key: getattr(sp.constants, entry[key]) for key in ("min_filter", "mag_filter")}
+    filters: dict[str, Any] = {key: getattr(sp.constants, entry[key])
+                               for key in ("min_filter", "mag_filter")}
+    filters["lod_bias"] = entry["lod_bias"]
     if entry["kind"] == "cube":
         return CubeMap(level0, seamless=entry["seamless"], **filters)
     return Texture2D(level0, wrap_s=getattr(sp.constants, entry["wrap_s"]),

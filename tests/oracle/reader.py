@@ -31,7 +31,7 @@ def arrays(path: Path) -> dict[str, np.ndarray]:
 def texture(folder: Path, entry: dict):
     level0 = arrays(folder / entry["file"])["level0"]
     filters = {"min_filter": getattr(sp, entry["min_filter"]),
-               "mag_filter": getattr(sp, entry["mag_filter"])}
+               "mag_filter": getattr(sp, entry["mag_filter"]), "lod_bias": entry["lod_bias"]}
     if entry["kind"] == "cube":
         return sp.textures.CubeMap(level0, seamless=entry["seamless"], **filters)
     return sp.textures.Texture2D(level0, wrap_s=getattr(sp, entry["wrap_s"]),
