@@ -34,7 +34,10 @@ nitpick_ignore_regex = [
     # numpydoc's attribute types are prose: shapes "(N, 3)", ranges "0..255", dtypes named
     # bare ("float32"), "4 floats"; napoleon hands them to Sphinx as class names. No class
     # name has a space, and softpipe's classes are CamelCase: a bare lowercase word is prose.
-    (r"py:class", r"[\d.]+|[A-Z]|[a-z_]+|(float|u?int)(8|16|32|64)|.*\s.*|.*[;.]"),
+    (r"py:class", r"[\d.]+|[A-Z]|[a-z_-]+|(float|u?int)(8|16|32|64)|.*\s.*|.*[;.]"),
+    # Sphinx 9 splits an annotation holding an ellipsis (tuple[X, ...]) at its commas and
+    # looks the pieces up as classes ("dict[str"): a piece with an open bracket is no name
+    (r"py:class", r"[^\]]*\[[^\]]*"),
 ]
 
 # Guides in Markdown, with GitHub-style heading anchors so that [x](page.md#a-heading) works.

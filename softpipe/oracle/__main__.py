@@ -1,7 +1,7 @@
 """softpipe as the oracle for GPU variants (docs/oracle.md): the golden-scene suite,
 its export as portable bundles, and the check of a variant against softpipe's references.
 
-  list                       the scenes: name, size, what they probe
+  list                       the scenes: name, size, what they probe, their programs
   export DIR                 every scene's bundle and manifest.json into DIR
   check (--twins | --glsl PROGRAM VERTEX FRAGMENT ... | --images DIR)
                              classify each differing pixel of the variant's images;
@@ -68,7 +68,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "list":
         for scene in (make() for make in SCENES.values()):
-            print(f"{scene.name}  {scene.width}x{scene.height}  {', '.join(scene.probes)}")
+            programs = ", ".join(f"{name}={scene.programs[name].factory}"
+                                 for name in scene.program_names()) or "fixed function"
+            print(f"{scene.name}  {scene.width}x{scene.height}  {', '.join(scene.probes)}  "
+                  f"[{programs}]")
         return 0
     if args.command == "export":
         return run_export(parser, args)

@@ -1,7 +1,7 @@
 """Scenes as portable bundles: one folder per scene with ``scene.json``, the meshes and
 textures as ``.npz``, each program's GLSL, and softpipe's reference image as float32
 (``reference.npy``) and as PNG; ``manifest.json`` lists them (docs/oracle.md, "The
-bundle"). :func:`load_scene` reads a bundle back into a :class:`Scene`."""
+bundle"). :func:`load_scene` reads a bundle back into a :class:`~softpipe.oracle.scene.Scene`."""
 
 from __future__ import annotations
 
@@ -125,7 +125,7 @@ def _write_programs(scene: Scene, folder: Path) -> dict[str, Any]:
 
 
 def load_scene(folder: Path) -> tuple[Scene, Rendering]:
-    """The :class:`Scene` and reference of the bundle in ``folder``; a missing or
+    """The :class:`~softpipe.oracle.scene.Scene` and reference of the bundle in ``folder``; a missing or
     malformed file raises :class:`BundleError` naming the scene and the file."""
     label = folder.name
     description = _read_json(folder / "scene.json", label)

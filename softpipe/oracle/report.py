@@ -26,7 +26,7 @@ CLASS_COLOURS = np.array([
     (150, 150, 150),      # undefined
     (255, 0, 255),        # unexplained
 ], dtype=np.uint8)
-"""A class map's colour for 0 (same) and each class of :data:`CLASSES`, in order."""
+"""A class map's colour for 0 (same) and each class of :data:`~softpipe.oracle.classify.CLASSES`, in order."""
 
 UNEXPLAINED = CLASS_COLOURS[-1]
 
@@ -61,7 +61,7 @@ def scene_line(verdict: Verdict) -> str:
 
 
 def heat_map(reference: np.ndarray, variant: np.ndarray, verdict: Verdict) -> np.ndarray:
-    """(H, W, 3) uint8: the largest channel difference |variant - reference| as grey,
+    """(H, W, 3) uint8: the largest channel difference between variant and reference as grey,
     scaled so that ``max_diff`` is white; unexplained pixels magenta."""
     difference = np.abs(variant.astype(np.int16) - reference).max(axis=2)
     grey = (difference * (255 / max(verdict.max_diff, 1))).astype(np.uint8)
