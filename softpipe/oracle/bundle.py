@@ -125,8 +125,9 @@ def _write_programs(scene: Scene, folder: Path) -> dict[str, Any]:
 
 
 def load_scene(folder: Path) -> tuple[Scene, Rendering]:
-    """The :class:`~softpipe.oracle.scene.Scene` and reference of the bundle in ``folder``; a missing or
-    malformed file raises :class:`BundleError` naming the scene and the file."""
+    """The :class:`~softpipe.oracle.scene.Scene` and reference of the bundle in
+    ``folder``; a missing or malformed file raises :class:`BundleError` naming the scene
+    and the file."""
     label = folder.name
     description = _read_json(folder / "scene.json", label)
     label = description.get("name", label)

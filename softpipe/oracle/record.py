@@ -172,8 +172,9 @@ def recorded_scene(name: str, description: str, probes: tuple[str, ...], width: 
                    names: Sequence[tuple[object, str]] = (),
                    programs: Mapping[str, ProgramSpec] | None = None,
                    samples: int = 1) -> Scene:
-    """The :class:`~softpipe.oracle.scene.Scene` of what ``replay_function(ctx)`` calls on a :class:`Recorder`
-    of ``width`` x ``height`` (``names`` and ``programs`` as for the Recorder)."""
+    """The :class:`~softpipe.oracle.scene.Scene` of what ``replay_function(ctx)`` calls
+    on a :class:`Recorder` of ``width`` x ``height`` (``names`` and ``programs`` as for
+    the Recorder)."""
     recorder = Recorder(width, height, names, programs)
     replay_function(recorder)
     return Scene(name, description, probes, width, height, tuple(recorder.calls),

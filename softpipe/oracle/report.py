@@ -26,7 +26,8 @@ CLASS_COLOURS = np.array([
     (150, 150, 150),      # undefined
     (255, 0, 255),        # unexplained
 ], dtype=np.uint8)
-"""A class map's colour for 0 (same) and each class of :data:`~softpipe.oracle.classify.CLASSES`, in order."""
+"""A class map's colour for 0 (same) and each class of
+:data:`~softpipe.oracle.classify.CLASSES`, in order."""
 
 UNEXPLAINED = CLASS_COLOURS[-1]
 

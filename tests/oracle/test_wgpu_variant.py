@@ -135,7 +135,7 @@ def test_exported_reflection_scenes_pass_the_check(renderer, export, tmp_path, c
 def test_other_programs_are_skipped_with_the_reason(renderer, export, tmp_path):
     """A scene whose program is not the reflection program with a cube map is not drawn,
     and the reason names the program."""
-    name = json.loads((export / "manifest.json").read_text())["scenes"][0]["folder"]
+    name = "reflection-cube-per-vertex"
     copy = tmp_path / "export"
     shutil.copytree(export, copy)
     description = json.loads((copy / name / "scene.json").read_text())

@@ -21,14 +21,16 @@ CELLS = 64
 is 0.75 units of floor, and level 3 on (2 x 2 averages of level 2) is uniform grey."""
 
 
-def floor_scene(name: str, description: str, min_filter: str) -> Scene:
+def floor_scene(name: str, description: str, min_filter: str,
+                mag_filter: str = "LINEAR") -> Scene:
     calls = [*common.clear(0.1, 0.1, 0.3), *common.camera(EYE, fovy=50.0, far=60.0,
                                                           center=HORIZON),
              ("enable", "DEPTH_TEST"), ("rotate", -90.0, 1.0, 0.0, 0.0),
              ("scale", FLOOR_HALF, FLOOR_HALF, 1.0),
              ("draw", {"mesh": "floor", "program": "decal",
                        "textures": {"decalMap": "checker"}, "label": "drawFloor"})]
-    checker = checker_decal(256, CELLS, min_filter=getattr(gl, min_filter))
+    checker = checker_decal(256, CELLS, min_filter=getattr(gl, min_filter),
+                            mag_filter=getattr(gl, mag_filter))
     return Scene(name, description, ("mip-level", "decal", min_filter.lower()), common.SIZE,
                  common.SIZE, tuple(calls), meshes={"floor": wall(1.0, cells=8)},
                  textures={"checker": checker}, programs={"decal": ProgramSpec("DECAL")})
@@ -49,4 +51,7 @@ def mip_floor_nearest() -> Scene:
         "mip-floor-nearest",
         "The same floor with NEAREST_MIPMAP_NEAREST: one level per pixel, so the level "
         "changes are visible bands across the floor and the far floor is the upper "
-        "levels' uniform grey.", "NEAREST_MIPMAP_NEAREST")
+        "levels' uniform grey. Magnification is NEAREST too: with LINEAR, GL 2.1's "
+        "switch-over c = 1/2 (softpipe's) and c = 0 (llvmpipe's, Vulkan's) differ for "
+        "0 < lambda <= 1/2, which this suite does not judge.",
+        "NEAREST_MIPMAP_NEAREST", mag_filter="NEAREST")
