@@ -62,14 +62,17 @@ def scene_line(verdict: Verdict) -> str:
 
 
 def heat_map(reference: np.ndarray, variant: np.ndarray, verdict: Verdict) -> np.ndarray:
-    """(H, W, 3) uint8: the largest channel difference between variant and reference as grey,
-    scaled so that ``max_diff`` is white; unexplained pixels magenta."""
+    """(H, W, 3) uint8: the largest channel difference between variant and reference,
+    scaled so that ``max_diff`` is full brightness: grey where the pixel is explained
+    (or within the tolerance), magenta where it is unexplained (dark magenta: a small
+    difference), so the picture shows both where and how much."""
     difference = np.abs(variant.astype(np.int16) - reference).max(axis=2)
-    grey = (difference * (255 / max(verdict.max_diff, 1))).astype(np.uint8)
-    picture = np.repeat(grey[..., None], 3, axis=2)
+    level = difference / max(verdict.max_diff, 1)
     assert verdict.class_map is not None
-    picture[verdict.class_map == len(CLASSES)] = UNEXPLAINED
-    return picture
+    unexplained = verdict.class_map == len(CLASSES)
+    tint = np.where(unexplained[..., None], UNEXPLAINED / 255.0, 1.0)
+    brightness = np.where(unexplained, 0.25 + 0.75 * level, level)
+    return np.rint(255 * brightness[..., None] * tint).astype(np.uint8)
 
 
 def class_picture(verdict: Verdict) -> np.ndarray:

@@ -156,7 +156,9 @@ def test_the_references_as_images_pass_and_a_painted_one_fails_with_a_report(
     markdown = (report / "report.md").read_text()
     assert f"**FAILED: 1 of 2 scenes: {NAMES[1]}**" in markdown.splitlines()[2]
     heat = iio.imread(report / f"{NAMES[1]}.heat.png")
-    assert (heat[10:30, 20:60] == (255, 0, 255)).all()        # unexplained marked
+    painted = heat[10:30, 20:60].astype(int)                  # unexplained: magenta,
+    assert (painted[..., 1] == 0).all() and (painted[..., 0] == painted[..., 2]).all()
+    assert (painted[..., 0] >= 64).all()                      # at least a quarter bright
 
 
 def test_a_missing_image_fails_the_scene_as_missing(export, tmp_path, capsys):
