@@ -117,6 +117,16 @@ def test_bad_mesh_objects(ctx):
         sp.as_mesh("bunny.obj")
 
 
+def test_a_bare_glsl_program_is_refused_by_softpipes_pipeline(ctx):
+    """A GLSLProgram has no NumPy/Numba half: only the GL device draws it, and softpipe's
+    pipeline says so instead of failing inside the draw."""
+    from softpipe.programs.glsl import GLSLProgram
+    shaders = GLSLProgram("#version 330 core\nvoid main() {}\n",
+                          "#version 330 core\nvoid main() {}\n")
+    with pytest.raises(TypeError, match=r"program: a bare GLSLProgram draws on the GL device"):
+        ctx.draw(triangle(), program=shaders)
+
+
 # ======================================================================================
 # Enumerants
 # ======================================================================================
