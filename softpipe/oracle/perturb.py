@@ -147,9 +147,12 @@ internal reflection, a cube lookup GL leaves undefined."""
 
 
 def refracted_cube_maps(scene: Scene) -> list[str]:
-    """The cube maps that a refracting program of ``scene`` looks up (its T may be 0)."""
+    """The cube maps that a refracting program of ``scene`` looks up where its T may be 0:
+    a draw whose ``etaRatio`` (a float, or any channel of a vec3) exceeds 1, the only
+    case with total internal reflection (sin t = eta sin i > 1)."""
     refracting = {name for name, spec in scene.programs.items() if spec.factory in REFRACTING}
     return sorted({texture for draw in scene.draws if draw.get("program") in refracting
+                   and np.max((draw.get("uniforms") or {}).get("etaRatio", 0.0)) > 1.0
                    for texture in draw.get("textures", {}).values()
                    if isinstance(scene.textures[texture], CubeMap)})
 

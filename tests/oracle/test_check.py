@@ -120,6 +120,27 @@ def test_a_variant_shifted_by_1_64_px_is_explained_by_coverage(scene, bounds):
     assert verdict.unexplained <= verdict.budget
 
 
+def test_any_colour_at_the_zero_vector_lookup_is_undefined_and_nothing_else_is():
+    """Under total internal reflection (etaRatio 1.3) Cg's refract gives T = 0, whose cube
+    lookup GL leaves undefined: a variant that reads another colour there passes, those
+    pixels classed ``undefined``; a painted square elsewhere stays unexplained. Without
+    TIR (etaRatio < 1) the class does not exist."""
+    tir = SCENES["refraction-tir-cg"]()
+    bounds = envelopes(tir)
+    reference = render(tir).rgb8
+    undefined = (bounds.bounds["undefined"][0] < 0).any(axis=2)
+    assert undefined.sum() > 1000                         # the TIR ring
+    variant = reference.copy()
+    variant[undefined] = (255, 0, 0)
+    verdict = classify(reference, variant, bounds)
+    assert verdict.passed and verdict.counts["undefined"] == undefined.sum()
+    ys, xs = np.nonzero(~undefined & render(tir).coverage)
+    y, x = ys[len(ys) // 2], xs[len(xs) // 2]            # an inner pixel with T != 0
+    variant[y - 2:y + 3, x - 2:x + 3] = (255, 0, 0)
+    assert classify(reference, variant, bounds).unexplained >= 20
+    assert "undefined" not in envelopes(SCENES["refraction-grazing-cg"]()).bounds
+
+
 def test_the_summary_line_names_what_failed():
     assert summary_line([], 12) == "12/12 scenes passed"
     assert summary_line(["a", "b", "c"], 12) == "FAILED: 3 of 12 scenes: a, b, c"

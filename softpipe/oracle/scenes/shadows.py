@@ -15,6 +15,8 @@ from . import common, golden
 NORMAL = np.array([0.35, 1.0, 0.25]) / np.linalg.norm([0.35, 1.0, 0.25])
 POINT = np.array([0.0, -0.6, 0.0])
 LIGHT = (1.6, 3.2, 1.2, 1.0)
+SUN = (-1.2, 1.6, 0.9, 0.0)
+"""A directional light, coming from up, left and in front (w = 0)."""
 BALL = (0.0, 0.25, 0.0, 0.45)          # centre and radius of the occluder
 EYE = (0.5, 2.4, 4.2)
 
@@ -31,11 +33,12 @@ def tilted_receiver(half_size: float = 1.8) -> Mesh:
                 normals=np.tile(NORMAL, (4, 1)))
 
 
-@golden
-def shadow_general_plane() -> Scene:
+def _shadow_scene(name: str, description: str, probes: tuple[str, ...], light) -> Scene:
+    """The ball over the tilted receiver, its shadow by ``light`` (w = 1: a point; w = 0:
+    a direction the light comes from), stencil-clipped and blended once."""
     plane = [*NORMAL, -float(NORMAL @ POINT)]
     x, y, z, radius = BALL
-    shadow = projected_shadow(plane, LIGHT)
+    shadow = projected_shadow(plane, light)
     calls = [("clear_color", 0.1, 0.1, 0.15, 1.0), ("clear_depth", 1.0), ("clear_stencil", 0),
              ("clear", "COLOR_BUFFER_BIT|DEPTH_BUFFER_BIT|STENCIL_BUFFER_BIT"),
              *common.camera(EYE, center=(0.0, -0.2, 0.0)),
@@ -54,9 +57,25 @@ def shadow_general_plane() -> Scene:
              ("color", 0.85, 0.3, 0.2, 1.0),
              ("push_matrix",), ("translate", x, y, z), ("scale", radius, radius, radius),
              ("draw", {"mesh": "ball", "label": "drawBall"}), ("pop_matrix",)]
-    return Scene("shadow-general-plane",
-                 "A ball's shadow projected onto a tilted plane n . x + d = 0 by the "
-                 "general matrix (P . L) I - L P^T, stencil-clipped to the receiver and "
-                 "blended once: the dark ellipse below and away from the light.",
-                 ("shadow", "general-plane", "stencil", "blend"), common.SIZE, common.SIZE,
-                 calls, meshes={"receiver": tilted_receiver(), "ball": common.icosphere()})
+    return Scene(name, description, probes, common.SIZE, common.SIZE, calls,
+                 meshes={"receiver": tilted_receiver(), "ball": common.icosphere()})
+
+
+@golden
+def shadow_general_plane() -> Scene:
+    return _shadow_scene(
+        "shadow-general-plane",
+        "A ball's shadow projected onto a tilted plane n . x + d = 0 by the general matrix "
+        "(P . L) I - L P^T, stencil-clipped to the receiver and blended once: the dark "
+        "ellipse below and away from the light.",
+        ("shadow", "general-plane", "stencil", "blend"), LIGHT)
+
+
+@golden
+def shadow_directional_light() -> Scene:
+    return _shadow_scene(
+        "shadow-directional-light",
+        "The same ball and plane lit by a directional light (w = 0, from SUN): the "
+        "matrix projects along parallel rays, so the shadow is the ball's outline "
+        "stretched along the light's direction, not enlarged by a near light.",
+        ("shadow", "general-plane", "directional-light", "stencil", "blend"), SUN)
