@@ -410,11 +410,11 @@ class Context:
 
     def load_matrix(self, m) -> None:
         """glLoadMatrixf: a (4, 4) math matrix or 16 floats in GL column-major order."""
-        self._stacks[self._matrix_mode][-1] = _matrix_argument(m)
+        self._stacks[self._matrix_mode][-1] = matrix_argument(m)
 
     def mult_matrix(self, m) -> None:
         """glMultMatrixf: a (4, 4) math matrix or 16 floats in GL column-major order."""
-        self._multiply("mult_matrix", _matrix_argument(m))
+        self._multiply("mult_matrix", matrix_argument(m))
 
     def translate(self, x: float, y: float, z: float) -> None:
         """glTranslatef."""
@@ -625,8 +625,10 @@ def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return a @ b
 
 
-def _matrix_argument(m) -> np.ndarray:
-    """A (4, 4) math matrix, or 16 numbers in column-major order, as a math matrix."""
+def matrix_argument(m) -> np.ndarray:
+    """glLoadMatrixf's and glMultMatrixf's argument, a (4, 4) math matrix or 16 numbers
+    in column-major order, as a (4, 4) float64 math matrix (checked: finite). Whatever
+    rewrites a scene's matrix calls (softpipe.oracle.perturb) reads them this way too."""
     array = real_array("m", m).astype(np.float64)
     if array.shape == (4, 4):
         matrix = array

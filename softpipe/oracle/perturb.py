@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from softpipe.context import _matrix_argument
+from softpipe.context import matrix_argument
 from softpipe.textures import CubeMap, Texture2D
 
 from .scene import Scene, enumerant
@@ -62,7 +62,7 @@ def shifted(scene: Scene, dx: float, dy: float) -> Scene:
             mode = "PROJECTION" if enumerant(scene.name, call[1]) == enumerant(
                 scene.name, "PROJECTION") else "MODELVIEW"
         if mode == "PROJECTION" and name == "load_matrix":
-            calls.append(("load_matrix", (translation() @ _matrix_argument(call[1])).tolist()))
+            calls.append(("load_matrix", (translation() @ matrix_argument(call[1])).tolist()))
             continue
         calls.append(call)
         if mode == "PROJECTION" and name == "load_identity":
