@@ -98,7 +98,7 @@ def _close(a, b) -> bool:
 
 def check_cube_face(function: Callable) -> None:
     """The student's ``face(r) -> (face_index, s, t)`` against GL 4.6 table 8.19
-    (:func:`softpipe.textures.sampling.cube_face`): the major axis is the component of
+    (``softpipe.textures.sampling.cube_face``): the major axis is the component of
     largest magnitude, its sign picks the face (0..5 = +X, -X, +Y, -Y, +Z, -Z), and
     ``s = (sc / |ma| + 1) / 2``, ``t = (tc / |ma| + 1) / 2`` with sc, tc from the table.
 
@@ -160,7 +160,7 @@ def _check_face_coords(r, face: int, expected, got) -> None:
 
 def check_latlong_uv(function: Callable) -> None:
     """The student's ``uv(r) -> (u, v)`` against the lat-long map's convention
-    (:func:`softpipe.textures.latlong.latlong_coords`): r normalized first,
+    (``softpipe.textures.latlong.latlong_coords``): r normalized first,
     ``u = atan2(r_y, r_x) / (2 pi)`` taken into [0, 1), ``v = arccos(-r_z) / pi``, so
     u = 0 is +X (the seam), u = 1/4 is +Y, v = 0 is -Z and v = 1 is +Z. At the poles u
     is not checked (every u is the same point).
@@ -350,7 +350,7 @@ def check_bump_offsets(function: Callable) -> None:
     (the lecture's section 2): signed offsets scale the two unit vectors u, v
     perpendicular to the normal n, ``n' = normalize(n + b_u u + b_v v)``; in tangent
     space (u = +x, v = +y, n = +z) that is normalize(b_u, b_v, 1), what
-    :func:`softpipe.textures.normal_maps.normal_map_from_offsets` stores.
+    ``softpipe.textures.normal_maps.normal_map_from_offsets`` stores.
 
     ``function`` is called with n, u, v as (3,) float arrays and b_u, b_v as floats.
     """
