@@ -3,7 +3,10 @@ the report's bounded arguments, the demos at tiny sizes and meshes of huge coord
 Each test names the defect it guards against; none renders anything large (limits are
 tested by their checks, before any work)."""
 
+import subprocess
+import sys
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -81,30 +84,39 @@ def _flat(ctx: sp.Context, frame: demo.Frame) -> None:
     ctx.clear(sp.COLOR_BUFFER_BIT)
 
 
-@pytest.fixture
-def flat_demo(monkeypatch):
-    monkeypatch.setitem(demo.DEMOS, "flat", demo.Demo("one colour per frame", _flat, (64, 48)))
-
-
-def _peak(path, frames: int) -> int:
+PEAKS = """
+import sys, tracemalloc
+from softpipe import demo
+from tests.test_reliability_cli import _flat
+demo.DEMOS["flat"] = demo.Demo("one colour per frame", _flat, (64, 48))
+folder, suffix = sys.argv[1], sys.argv[2]
+for name, frames in (("warm", 2), ("few", 4), ("many", 40)):
     tracemalloc.start()
-    try:
-        assert demo.main(["flat", "--size", "128x128", "--frames", str(frames),
-                          "--out", str(path)]) == 0
-        return tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
+    argv = ["flat", "--size", "128x128", "--frames", str(frames),
+            "--out", f"{folder}/{name}{suffix}"]
+    assert demo.main(argv) == 0
+    print("peak", name, tracemalloc.get_traced_memory()[1])
+    tracemalloc.stop()
+"""
+"""Peak traced memory of the flat demo's animations, in a fresh interpreter: tracemalloc
+counts every thread's allocations, and threads left by other tests (a Dask client's, say)
+made the in-process measurement flaky."""
 
 
 @pytest.mark.parametrize("suffix", [".gif", ".webp", ".apng"])
-def test_demo_frames_stream_to_the_file_instead_of_piling_up(suffix, tmp_path, flat_demo,
-                                                              capsys):
+def test_demo_frames_stream_to_the_file_instead_of_piling_up(suffix, tmp_path):
     """Defect: ``--frames 360 --size 16384x16384`` kept every frame in a list, then
     stacked them into one more copy, before writing the GIF (and Pillow's WebP and APNG
     writers keep every frame too). Now each frame goes to the file as it is drawn: 40
     frames peak where 4 do (one frame is 48 KiB here)."""
-    _peak(tmp_path / f"warm{suffix}", 2)
-    few, many = _peak(tmp_path / f"few{suffix}", 4), _peak(tmp_path / f"many{suffix}", 40)
+    run = subprocess.run([sys.executable, "-c", PEAKS, str(tmp_path), suffix],
+                         cwd=Path(__file__).parent.parent, capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr
+    peaks = {name: int(value) for word, name, value in
+             (line.split() for line in run.stdout.splitlines() if line.startswith("peak "))
+             if word == "peak"}
+    few, many = peaks["few"], peaks["many"]
     assert many - few < 4 * 128 * 128 * 3, f"{(many - few) / MiB:.2f} MiB more for 40 frames"
     with Image.open(tmp_path / f"many{suffix}") as animation:
         assert animation.n_frames == 40 and animation.size == (128, 128)
