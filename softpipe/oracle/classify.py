@@ -95,7 +95,7 @@ def perturbations(scene: Scene) -> dict[str, list[Scene]]:
     if uses_uniform(scene, SCALED_UNIFORMS):
         classes["tir"] = [perturb.with_scaled_uniforms(scene, 1.0 + sign * ETA_RELATIVE)
                           for sign in (-1.0, 1.0)]
-    if perturb.mipmapped_textures(scene) and perturb.lod_bias_supported():
+    if perturb.mipmapped_textures(scene):
         classes["mip-level"] = [perturb.with_lod_bias(scene, sign * LOD_BIAS)
                                 for sign in (-1.0, 1.0)]
     if perturb.refracted_cube_maps(scene):

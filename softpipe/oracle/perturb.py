@@ -17,7 +17,6 @@ moves one quantity by as much as GL's precision rules let an implementation move
 from __future__ import annotations
 
 import dataclasses
-import inspect
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -97,12 +96,6 @@ def uses_uniform(scene: Scene, names: tuple[str, ...]) -> bool:
     return any(name in (draw.get("uniforms") or {}) for draw in scene.draws for name in names)
 
 
-def lod_bias_supported() -> bool:
-    """True when softpipe's textures have ``lod_bias`` (GL_TEXTURE_LOD_BIAS)."""
-    return all("lod_bias" in inspect.signature(kind).parameters
-               for kind in (Texture2D, CubeMap))
-
-
 def mipmapped_textures(scene: Scene) -> list[str]:
     """The names of ``scene``'s textures whose minification filter reads mip levels."""
     return [name for name, texture in scene.textures.items() if texture.mipmapped]
@@ -111,18 +104,16 @@ def mipmapped_textures(scene: Scene) -> list[str]:
 def with_lod_bias(scene: Scene, bias: float) -> Scene:
     """``scene`` with ``bias`` added to every mipmapped texture's LOD bias (a new texture
     of the same texels and sampler state; GL 4.6 section 8.14.1 adds it to lambda)."""
-    if not lod_bias_supported():
-        raise NotImplementedError("with_lod_bias: softpipe's textures have no lod_bias yet")
     textures: dict[str, Texture2D | CubeMap] = dict(scene.textures)
     for name in mipmapped_textures(scene):
         texture = textures[name]
-        bias_keyword: dict[str, Any] = {"lod_bias": getattr(texture, "lod_bias", 0.0) + bias}
         if isinstance(texture, CubeMap):
             textures[name] = CubeMap(texture.faces, texture.min_filter, texture.mag_filter,
-                                     texture.seamless, **bias_keyword)
+                                     texture.seamless, lod_bias=texture.lod_bias + bias)
         else:
             textures[name] = Texture2D(texture.levels[0], texture.wrap_s, texture.wrap_t,
-                                       texture.min_filter, texture.mag_filter, **bias_keyword)
+                                       texture.min_filter, texture.mag_filter,
+                                       lod_bias=texture.lod_bias + bias)
     return dataclasses.replace(scene, textures=textures)
 
 

@@ -14,7 +14,6 @@ from softpipe.oracle import classify as oracle_classify
 from softpipe.oracle.__main__ import main
 from softpipe.oracle.classify import CLASSES, budget, classify, envelopes
 from softpipe.oracle.perturb import (
-    lod_bias_supported,
     shifted,
     with_lod_bias,
     with_scaled_uniforms,
@@ -78,11 +77,8 @@ def test_the_uniform_perturbations_move_only_their_uniforms(scene):
 
 
 def test_the_mip_class_needs_lod_bias_and_a_mipmapped_texture(scene):
-    if not lod_bias_supported():
-        with pytest.raises(NotImplementedError, match="lod_bias"):
-            with_lod_bias(scene, 0.06)
-        assert "mip-level" not in oracle_classify.perturbations(scene)
-        pytest.skip("softpipe's textures have no lod_bias yet (branch oracle-lod)")
+    assert "mip-level" not in oracle_classify.perturbations(scene)     # nothing mipmapped
+    assert "mip-level" in oracle_classify.perturbations(SCENES["mip-floor-linear"]())
     biased = with_lod_bias(scene, 0.06)
     for name, texture in scene.textures.items():
         assert biased.textures[name].lod_bias == pytest.approx(
